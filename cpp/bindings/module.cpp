@@ -1,0 +1,11 @@
+// The private extension module granpack._core: one bind_<part> per part of the C++ core.
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+void bind_deposition(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "granpack's compiled core (private: use the granpack package)";
+  bind_deposition(m);
+}

@@ -1,0 +1,61 @@
+// Spatial index for a growing set of disks: one uniform grid per radius octave, so that a query
+// around a small disk never scans a cell sized for the largest one and a big disk never sits in
+// thousands of small cells. Each cell is an intrusive singly linked list of disk ids; each grid
+// column keeps the highest disk top in it, so a fall can start near the surface.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace granpack {
+
+struct GridLevel {
+  double r_bound = 0.0;  // every disk in this level has radius <= r_bound
+  double h = 0.0;        // cell size (2 r_bound)
+  double inv_h = 0.0;
+  int64_t col0 = 0;                          // grid column index of cols[0]
+  std::vector<std::vector<int32_t>> cols;    // cols[c][row] = head disk id, or -1
+  std::vector<double> top;                   // per column, max(y + r); -inf when empty
+  int64_t count = 0;
+
+  int64_t col_of(double x) const;
+  int64_t row_of(double y) const;
+  // Clamp a column range to the columns that exist; false if nothing is left.
+  bool clamp_cols(int64_t& lo, int64_t& hi) const;
+};
+
+class DiskGrid {
+ public:
+  // r_big: the largest radius that will ever be inserted; x_lo..x_hi: expected extent (hint).
+  DiskGrid(double r_big, double x_lo, double x_hi);
+
+  void insert(int32_t id, double x, double y, double r);
+  int32_t next(int32_t id) const { return next_[id]; }
+  const std::vector<GridLevel>& levels() const { return levels_; }
+
+  // Calls f(id) for every disk whose circle may meet the box [xlo, xhi] x [ylo, yhi]
+  // (a superset: disks whose centres lie within the box grown by their level's radius bound).
+  template <class F>
+  void visit_box(double xlo, double xhi, double ylo, double yhi, F&& f) const {
+    for (const GridLevel& L : levels_) {
+      if (L.count == 0) continue;
+      int64_t c_lo = L.col_of(xlo - L.r_bound), c_hi = L.col_of(xhi + L.r_bound);
+      if (!L.clamp_cols(c_lo, c_hi)) continue;
+      const int64_t r_lo = L.row_of(ylo - L.r_bound), r_hi = L.row_of(yhi + L.r_bound);
+      for (int64_t c = c_lo; c <= c_hi; ++c) {
+        const std::vector<int32_t>& col = L.cols[c - L.col0];
+        const int64_t top_row = std::min<int64_t>(r_hi, static_cast<int64_t>(col.size()) - 1);
+        for (int64_t row = std::max<int64_t>(r_lo, 0); row <= top_row; ++row)
+          for (int32_t id = col[row]; id >= 0; id = next_[id]) f(id);
+      }
+    }
+  }
+
+ private:
+  int level_of(double r) const;
+  double r_big_;
+  double x_lo_, x_hi_;
+  std::vector<GridLevel> levels_;
+  std::vector<int32_t> next_;
+};
+
+}  // namespace granpack

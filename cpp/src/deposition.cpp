@@ -1,0 +1,312 @@
+#include "granpack/deposition.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace granpack {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kRankFloor = 0, kRankWall = 1, kRankDisk = 2, kRankEquator = 3;
+
+// Among candidates whose key is within tol of the best key, the lowest (rank, id) wins: the
+// tie rule of SPEC 3.6. `highest` selects the best key as the maximum (falls) or minimum (slides).
+template <class C>
+C pick(const std::vector<C>& cands, double tol, bool highest) {
+  double best = highest ? -kInf : kInf;
+  for (const C& c : cands) best = highest ? std::max(best, c.key) : std::min(best, c.key);
+  const C* win = nullptr;
+  for (const C& c : cands) {
+    const bool near = highest ? c.key >= best - tol : c.key <= best + tol;
+    if (!near) continue;
+    if (!win || c.rank < win->rank || (c.rank == win->rank && c.id < win->id)) win = &c;
+  }
+  return *win;
+}
+
+// Puts angle e into [lo, lo + 2 pi).
+double wrap_from(double e, double lo) {
+  double t = std::fmod(e - lo, 2.0 * kPi);
+  if (t < 0.0) t += 2.0 * kPi;
+  return lo + t;
+}
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+Deposition::Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi)
+    : p_(params), tan_theta_(std::tan(params.theta)), grid_(r_big, x_lo, x_hi) {}
+
+void Deposition::add_placed(double r, const Placement& p) {
+  grid_.insert(static_cast<int32_t>(r_.size()), p.centre.x, p.centre.y, r);
+  r_.push_back(r);
+  placed_.push_back(p);
+  top_ = std::max(top_, p.centre.y + r);
+}
+
+Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, double tau) const {
+  const double x = pos.x, y0 = pos.y;
+  std::vector<Candidate> cands;
+  double best = -kInf;
+  if (r <= y0 + tau) {
+    cands.push_back({r, kRankFloor, kFloor});
+    best = r;
+  }
+  for (const GridLevel& L : grid_.levels()) {
+    if (L.count == 0) continue;
+    const double reach = r + L.r_bound;
+    int64_t c_lo = L.col_of(x - reach), c_hi = L.col_of(x + reach);
+    if (!L.clamp_cols(c_lo, c_hi)) continue;
+    double top = -kInf;
+    for (int64_t c = c_lo; c <= c_hi; ++c) top = std::max(top, L.top[c - L.col0]);
+    // A landing on a disk of this level is at most its top + r high.
+    if (top == -kInf || top + r < best - tau) continue;
+    for (int64_t row = L.row_of(std::min(top, y0 + tau)); row >= 0; --row) {
+      if ((row + 2) * L.h + reach < best - tau) break;  // +2 rows: slack for rounding in row_of
+      for (int64_t c = c_lo; c <= c_hi; ++c) {
+        const std::vector<int32_t>& col = L.cols[c - L.col0];
+        if (row >= static_cast<int64_t>(col.size())) continue;
+        for (int32_t id = col[row]; id >= 0; id = grid_.next(id)) {
+          if (id == exclude) continue;
+          const Vec2 b = placed_[id].centre;
+          const double reach_b = r + r_[id];
+          if (std::fabs(x - b.x) >= reach_b) continue;  // grazing: the fall does not press on it
+          const double yc = landing_height(x, b.x, b.y, reach_b);
+          if (yc > y0 + tau || yc < best - tau) continue;
+          cands.push_back({yc, kRankDisk, id});
+          best = std::max(best, yc);
+        }
+      }
+    }
+  }
+  const Candidate c = pick(cands, tau, true);
+  pos.y = c.key;
+  return c;
+}
+
+bool Deposition::stable_on(double r, Vec2 pos, int64_t on) const {
+  const Vec2 b = centre(on);
+  const double a = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
+  const double w = p_.gs * kPi * r * r;
+  const double hs = w * std::sin(a);
+  const double s = w * std::cos(a) * tan_theta_ + p_.cohesion;
+  return hs <= s;
+}
+
+Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double tau,
+                                        double& a_event) const {
+  const Vec2 b = centre(on);
+  const double reach = r + r_[on];
+  const int s = pos.x - b.x >= 0.0 ? 1 : -1;
+  const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
+  const double tau_a = tau / reach;
+
+  // Floor, wall and equator end the arc wherever it has not ended before.
+  std::vector<Candidate> ev;
+  if (pos.y - r <= tau) {
+    ev.push_back({a0, kRankFloor, kFloor});
+  } else if (b.y - r <= tau) {
+    const double c = std::clamp((r - b.y) / reach, 0.0, 1.0);
+    ev.push_back({std::max(std::acos(c), a0), kRankFloor, kFloor});
+  }
+  if (p_.walls) {
+    const double gap = s > 0 ? p_.width - r - pos.x : pos.x - r;
+    const double q = s > 0 ? (p_.width - r - b.x) / reach : (b.x - r) / reach;
+    const int64_t wall = s > 0 ? kRightWall : kLeftWall;
+    if (gap <= tau)
+      ev.push_back({a0, kRankWall, wall});
+    else if (q <= 1.0 + tau_a)
+      ev.push_back({std::max(std::asin(std::min(q, 1.0)), a0), kRankWall, wall});
+  }
+  ev.push_back({std::max(kHalfPi, a0), kRankEquator, kNoSupport});
+  double arc_end = kInf;
+  for (const Candidate& e : ev) arc_end = std::min(arc_end, e.key);
+  const double a_max = arc_end + tau_a;
+
+  // Disks: walk the arc in growing sub-arcs and stop at the first one that holds an event.
+  double first_disk = kInf;
+  auto consider = [&](int32_t id) {
+    if (id == on) return;
+    const Vec2 c = placed_[id].centre;
+    const double reach_c = r + r_[id];
+    if (std::hypot(c.x - b.x, c.y - b.y) > reach + reach_c) return;
+    const double g0 = std::hypot(pos.x - c.x, pos.y - c.y) - reach_c;
+    double alpha = 0.0, beta = 0.0;
+    const bool crosses = arc_crossing(b, reach, s, c, reach_c, alpha, beta);
+    double e = kInf;
+    if (g0 <= tau) {  // touching at the start: an event now if the motion presses into it
+      const Vec2 v = arc_velocity(s, a0);
+      if (v.x * (c.x - pos.x) + v.y * (c.y - pos.y) > 0.0) {
+        e = a0;
+      } else if (crosses) {
+        e = wrap_from(alpha - beta, a0 - tau_a);
+        if (e <= a0 + tau_a) e = kInf;  // grazing, or the exit point we are at
+      }
+    } else if (crosses) {
+      e = std::max(wrap_from(alpha - beta, a0 - tau_a), a0);
+    }
+    if (e <= a_max) {
+      ev.push_back({e, kRankDisk, id});
+      first_disk = std::min(first_disk, e);
+    }
+  };
+  double lo = a0, step = std::max(r / reach, 1.0 / 64.0);
+  while (true) {
+    const double hi = std::min(lo + step, a_max);
+    const Vec2 p_lo = arc_point(b, reach, s, lo), p_hi = arc_point(b, reach, s, hi);
+    const double grow = r + 2.0 * tau;
+    grid_.visit_box(std::min({p_lo.x, p_hi.x, pos.x}) - grow, std::max({p_lo.x, p_hi.x, pos.x}) + grow,
+                    std::min({p_lo.y, p_hi.y, pos.y}) - grow, std::max({p_lo.y, p_hi.y, pos.y}) + grow,
+                    consider);
+    if (first_disk <= hi || hi >= a_max) break;
+    lo = hi;
+    step *= 2.0;
+  }
+  const Candidate win = pick(ev, tau_a, false);
+  a_event = win.key;
+  return win;
+}
+
+const Placement& Deposition::drop(double r, double x_drop) {
+  const double tau =
+      kTieTolerance * std::max({p_.width, std::fabs(x_drop) + 2.0 * r, top_ + 2.0 * r});
+  const int64_t self = static_cast<int64_t>(r_.size());
+  const long max_events = 100000 + 10 * static_cast<long>(r_.size());
+  Placement out;
+  Vec2 pos{x_drop, kInf};
+  int64_t exclude = kNoSupport;
+  long events = 0;
+  bool done = false;
+  while (!done) {
+    const Candidate hit = fall(r, pos, exclude, tau);
+    if (hit.rank == kRankFloor) {
+      out.stop = Stop::Floor;
+      out.support[0] = kFloor;
+      break;
+    }
+    int64_t on = hit.id;
+    while (true) {
+      if (++events > max_events)
+        throw std::runtime_error("deposition: disk " + std::to_string(self) +
+                                 " did not come to rest after " + std::to_string(max_events) +
+                                 " events (a bug: please report its radii and drops)");
+      if (stable_on(r, pos, on)) {
+        out.stop = Stop::Perched;
+        out.support[0] = on;
+        done = true;
+        break;
+      }
+      const Vec2 b = centre(on);
+      const double reach = r + r_[on];
+      const int s = pos.x - b.x >= 0.0 ? 1 : -1;
+      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
+      double a = a0;
+      const Candidate e = slide(r, pos, on, tau, a);
+      if (a > a0) pos = arc_point(b, reach, s, a);
+      if (e.rank == kRankFloor) {
+        pos.y = r;
+        out.stop = Stop::Floor;
+        out.support[0] = on;
+        out.support[1] = kFloor;
+        done = true;
+      } else if (e.rank == kRankWall) {
+        pos.x = e.id == kRightWall ? p_.width - r : r;
+        out.stop = Stop::Wall;
+        out.support[0] = on;
+        out.support[1] = e.id;
+        done = true;
+      } else if (e.rank == kRankDisk) {
+        const double cx = centre(e.id).x;
+        if ((b.x <= pos.x && pos.x <= cx) || (cx <= pos.x && pos.x <= b.x)) {
+          out.stop = Stop::Cradled;
+          out.support[0] = on;
+          out.support[1] = e.id;
+          done = true;
+        } else {
+          on = e.id;  // rests on the new disk alone: check it again
+          continue;
+        }
+      } else {  // past the equator: fall freely again, not onto the disk just left
+        pos = {b.x + s * reach, b.y};
+        exclude = on;
+      }
+      break;
+    }
+  }
+  out.centre = pos;
+  add_placed(r, out);
+  return placed_.back();
+}
+
+DepositionResult deposit(const DepositionParams& params, const std::vector<double>& radii,
+                         const std::vector<double>& x_drop, const std::vector<double>& onto_radii,
+                         const std::vector<Placement>& onto,
+                         const std::function<bool(size_t)>& progress) {
+  if (radii.size() != x_drop.size())
+    throw std::invalid_argument("radii and x_drop must have the same length, got " +
+                                std::to_string(radii.size()) + " and " +
+                                std::to_string(x_drop.size()));
+  if (onto_radii.size() != onto.size())
+    throw std::invalid_argument("onto radii and placements differ in length");
+  if (!(params.width > 0.0) || !std::isfinite(params.width))
+    throw std::invalid_argument("width must be positive and finite, got " + fmt(params.width));
+  if (!(params.theta >= 0.0 && params.theta < kHalfPi))
+    throw std::invalid_argument("theta must be in [0, pi/2), got " + fmt(params.theta));
+  if (!(params.cohesion >= 0.0) || !std::isfinite(params.cohesion))
+    throw std::invalid_argument("cohesion must be >= 0 and finite, got " + fmt(params.cohesion));
+  if (!(params.gs > 0.0) || !std::isfinite(params.gs))
+    throw std::invalid_argument("gs must be positive and finite, got " + fmt(params.gs));
+  double r_big = 0.0, x_lo = 0.0, x_hi = params.width;
+  for (size_t i = 0; i < radii.size(); ++i) {
+    const double r = radii[i], x = x_drop[i];
+    if (!(r > 0.0) || !std::isfinite(r))
+      throw std::invalid_argument("radii[" + std::to_string(i) + "] must be positive, got " + fmt(r));
+    if (!std::isfinite(x))
+      throw std::invalid_argument("x_drop[" + std::to_string(i) + "] must be finite, got " + fmt(x));
+    if (params.walls && !(2.0 * r <= params.width))
+      throw std::invalid_argument("radii[" + std::to_string(i) + "] = " + fmt(r) +
+                                  " exceeds half the width " + fmt(params.width));
+    if (params.walls && !(x >= r && x <= params.width - r))
+      throw std::invalid_argument("x_drop[" + std::to_string(i) + "] = " + fmt(x) +
+                                  " is outside [r, width - r] for r = " + fmt(r));
+    r_big = std::max(r_big, r);
+    x_lo = std::min(x_lo, x - r);
+    x_hi = std::max(x_hi, x + r);
+  }
+  for (size_t i = 0; i < onto.size(); ++i) {
+    r_big = std::max(r_big, onto_radii[i]);
+    x_lo = std::min(x_lo, onto[i].centre.x);
+    x_hi = std::max(x_hi, onto[i].centre.x);
+  }
+  DepositionResult res;
+  if (r_big == 0.0) {
+    res.placements = onto;
+    return res;
+  }
+  Deposition dep(params, r_big, x_lo, x_hi);
+  for (size_t i = 0; i < onto.size(); ++i) dep.add_placed(onto_radii[i], onto[i]);
+  constexpr size_t kProgressEvery = 4096;
+  for (size_t i = 0; i < radii.size(); ++i) {
+    if (progress && i % kProgressEvery == 0 && i > 0 && !progress(i)) {
+      res.completed = false;
+      break;
+    }
+    dep.drop(radii[i], x_drop[i]);
+  }
+  res.placements.reserve(dep.size());
+  for (size_t i = 0; i < dep.size(); ++i) res.placements.push_back(dep.placement(i));
+  return res;
+}
+
+}  // namespace granpack

@@ -1,0 +1,78 @@
+#include "granpack/grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace granpack {
+
+namespace {
+constexpr int kMaxLevels = 60;
+}
+
+int64_t GridLevel::col_of(double x) const { return static_cast<int64_t>(std::floor(x * inv_h)); }
+
+int64_t GridLevel::row_of(double y) const {
+  return static_cast<int64_t>(std::floor(std::max(y, 0.0) * inv_h));
+}
+
+bool GridLevel::clamp_cols(int64_t& lo, int64_t& hi) const {
+  lo = std::max(lo, col0);
+  hi = std::min(hi, col0 + static_cast<int64_t>(cols.size()) - 1);
+  return lo <= hi;
+}
+
+DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi)
+    : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi) {}
+
+int DiskGrid::level_of(double r) const {
+  // Level k holds r in (r_big / 2^(k+1), r_big / 2^k]; ilogb is the exact floor(log2).
+  const double q = r_big_ / r;
+  if (!(q >= 1.0)) return 0;
+  return std::min(std::ilogb(q), kMaxLevels - 1);
+}
+
+void DiskGrid::insert(int32_t id, double x, double y, double r) {
+  const int k = level_of(r);
+  if (static_cast<int>(levels_.size()) <= k) {
+    const int old = static_cast<int>(levels_.size());
+    levels_.resize(k + 1);
+    for (int j = old; j <= k; ++j) {
+      GridLevel& L = levels_[j];
+      // A small margin keeps r <= r_bound despite rounding in the octave assignment.
+      L.r_bound = std::ldexp(r_big_, -j) * (1.0 + 1e-12);
+      L.h = 2.0 * L.r_bound;
+      L.inv_h = 1.0 / L.h;
+    }
+  }
+  GridLevel& L = levels_[k];
+  if (L.cols.empty()) {
+    L.col0 = L.col_of(x_lo_);
+    const int64_t n = L.col_of(x_hi_) - L.col0 + 1;
+    L.cols.assign(static_cast<size_t>(std::max<int64_t>(n, 1)), {});
+    L.top.assign(L.cols.size(), -std::numeric_limits<double>::infinity());
+  }
+  // Walls off: disks can roll out of the hinted extent; grow the column range (amortised).
+  const int64_t c = L.col_of(x);
+  if (c < L.col0) {
+    const int64_t grow = std::max<int64_t>(L.col0 - c, static_cast<int64_t>(L.cols.size()));
+    L.cols.insert(L.cols.begin(), static_cast<size_t>(grow), {});
+    L.top.insert(L.top.begin(), static_cast<size_t>(grow), -std::numeric_limits<double>::infinity());
+    L.col0 -= grow;
+  } else if (c >= L.col0 + static_cast<int64_t>(L.cols.size())) {
+    const int64_t need = c - L.col0 + 1;
+    const int64_t n = std::max<int64_t>(need, 2 * static_cast<int64_t>(L.cols.size()));
+    L.cols.resize(static_cast<size_t>(n));
+    L.top.resize(static_cast<size_t>(n), -std::numeric_limits<double>::infinity());
+  }
+  std::vector<int32_t>& col = L.cols[c - L.col0];
+  const int64_t row = L.row_of(y);
+  if (static_cast<int64_t>(col.size()) <= row) col.resize(static_cast<size_t>(row + 1), -1);
+  if (static_cast<int32_t>(next_.size()) <= id) next_.resize(static_cast<size_t>(id) + 1, -1);
+  next_[id] = col[row];
+  col[row] = id;
+  L.top[c - L.col0] = std::max(L.top[c - L.col0], y + r);
+  ++L.count;
+}
+
+}  // namespace granpack

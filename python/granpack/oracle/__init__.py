@@ -1,0 +1,4 @@
+"""Pure-Python references used by the tests: slow, simple, written from SPEC.md."""
+from .deposition import deposit
+
+__all__ = ["deposit"]
