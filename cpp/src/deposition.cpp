@@ -57,7 +57,8 @@ void Deposition::add_placed(double r, const Placement& p) {
 
 Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, double tau) const {
   const double x = pos.x, y0 = pos.y;
-  std::vector<Candidate> cands;
+  std::vector<Candidate>& cands = fall_buf_;
+  cands.clear();
   double best = -kInf;
   if (r <= y0 + tau) {
     cands.push_back({r, kRankFloor, kFloor});
@@ -68,20 +69,28 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
     const double reach = r + L.r_bound;
     int64_t c_lo = L.col_of(x - reach), c_hi = L.col_of(x + reach);
     if (!L.clamp_cols(c_lo, c_hi)) continue;
-    double top = -kInf;
-    for (int64_t c = c_lo; c <= c_hi; ++c) top = std::max(top, L.top[c - L.col0]);
-    // A landing on a disk of this level is at most its top + r high.
-    if (top == -kInf || top + r < best - tau) continue;
-    for (int64_t row = L.row_of(std::min(top, y0 + tau)); row >= 0; --row) {
-      if ((row + 2) * L.h + reach < best - tau) break;  // +2 rows: slack for rounding in row_of
-      for (int64_t c = c_lo; c <= c_hi; ++c) {
-        const std::vector<int32_t>& col = L.cols[c - L.col0];
-        if (row >= static_cast<int64_t>(col.size())) continue;
+    // Columns from the one under the disk outwards, so the highest landing is found early and
+    // prunes the rest; in each column, rows from its top down to where no landing can beat it.
+    const int64_t c_mid = std::clamp(L.col_of(x), c_lo, c_hi);
+    for (int64_t k = 0; k <= 2 * std::max(c_mid - c_lo, c_hi - c_mid); ++k) {
+      const int64_t c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
+      if (c < c_lo || c > c_hi) continue;
+      const double top = L.top[c - L.col0];
+      if (top == -kInf || top + r < best - tau) continue;  // a landing here is at most top + r
+      const double edge = std::max({0.0, c * L.h - x, x - (c + 1) * L.h});
+      if (edge >= reach) continue;
+      const double rise = std::sqrt((reach - edge) * (reach + edge));  // max landing above a centre
+      const std::vector<int32_t>& col = L.cols[c - L.col0];
+      const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top, y0 + tau)),
+                                               static_cast<int64_t>(col.size()) - 1);
+      for (int64_t row = row_hi; row >= 0; --row) {
+        if ((row + 2) * L.h + rise < best - tau) break;  // +2 rows: slack for rounding in row_of
         for (int32_t id = col[row]; id >= 0; id = grid_.next(id)) {
           if (id == exclude) continue;
           const Vec2 b = placed_[id].centre;
           const double reach_b = r + r_[id];
-          if (std::fabs(x - b.x) >= reach_b) continue;  // grazing: the fall does not press on it
+          // Grazing (to within the tie tolerance): the fall does not press on it.
+          if (std::fabs(x - b.x) >= reach_b - tau) continue;
           const double yc = landing_height(x, b.x, b.y, reach_b);
           if (yc > y0 + tau || yc < best - tau) continue;
           cands.push_back({yc, kRankDisk, id});
@@ -113,7 +122,8 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double t
   const double tau_a = tau / reach;
 
   // Floor, wall and equator end the arc wherever it has not ended before.
-  std::vector<Candidate> ev;
+  std::vector<Candidate>& ev = slide_buf_;
+  ev.clear();
   if (pos.y - r <= tau) {
     ev.push_back({a0, kRankFloor, kFloor});
   } else if (b.y - r <= tau) {
@@ -126,8 +136,10 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double t
     const int64_t wall = s > 0 ? kRightWall : kLeftWall;
     if (gap <= tau)
       ev.push_back({a0, kRankWall, wall});
-    else if (q <= 1.0 + tau_a)
-      ev.push_back({std::max(std::asin(std::min(q, 1.0)), a0), kRankWall, wall});
+    else if (std::fabs(reach * (1.0 - q)) <= tau)  // reached at the equator: asin ill-conditioned
+      ev.push_back({std::max(kHalfPi, a0), kRankWall, wall});
+    else if (q < 1.0)
+      ev.push_back({std::max(std::asin(q), a0), kRankWall, wall});
   }
   ev.push_back({std::max(kHalfPi, a0), kRankEquator, kNoSupport});
   double arc_end = kInf;
@@ -140,10 +152,11 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double t
     if (id == on) return;
     const Vec2 c = placed_[id].centre;
     const double reach_c = r + r_[id];
-    if (std::hypot(c.x - b.x, c.y - b.y) > reach + reach_c) return;
-    const double g0 = std::hypot(pos.x - c.x, pos.y - c.y) - reach_c;
+    const double bcx = c.x - b.x, bcy = c.y - b.y, far = reach + reach_c;
+    if (bcx * bcx + bcy * bcy > far * far) return;  // C cannot meet the slide circle
+    const double g0 = std::sqrt((pos.x - c.x) * (pos.x - c.x) + (pos.y - c.y) * (pos.y - c.y)) - reach_c;
     double alpha = 0.0, beta = 0.0;
-    const bool crosses = arc_crossing(b, reach, s, c, reach_c, alpha, beta);
+    const bool crosses = arc_crossing(b, reach, s, c, reach_c, tau, alpha, beta);
     double e = kInf;
     if (g0 <= tau) {  // touching at the start: an event now if the motion presses into it
       const Vec2 v = arc_velocity(s, a0);
@@ -227,8 +240,9 @@ const Placement& Deposition::drop(double r, double x_drop) {
         out.support[1] = e.id;
         done = true;
       } else if (e.rank == kRankDisk) {
+        // Brackets within the tie tolerance: a centre exactly above C counts as cradled.
         const double cx = centre(e.id).x;
-        if ((b.x <= pos.x && pos.x <= cx) || (cx <= pos.x && pos.x <= b.x)) {
+        if ((b.x - tau <= pos.x && pos.x <= cx + tau) || (cx - tau <= pos.x && pos.x <= b.x + tau)) {
           out.stop = Stop::Cradled;
           out.support[0] = on;
           out.support[1] = e.id;

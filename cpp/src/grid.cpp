@@ -10,18 +10,6 @@ namespace {
 constexpr int kMaxLevels = 60;
 }
 
-int64_t GridLevel::col_of(double x) const { return static_cast<int64_t>(std::floor(x * inv_h)); }
-
-int64_t GridLevel::row_of(double y) const {
-  return static_cast<int64_t>(std::floor(std::max(y, 0.0) * inv_h));
-}
-
-bool GridLevel::clamp_cols(int64_t& lo, int64_t& hi) const {
-  lo = std::max(lo, col0);
-  hi = std::min(hi, col0 + static_cast<int64_t>(cols.size()) - 1);
-  return lo <= hi;
-}
-
 DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi)
     : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi) {}
 

@@ -67,6 +67,7 @@ class Deposition {
   std::vector<double> r_;
   std::vector<Placement> placed_;
   double top_ = 0.0;  // highest disk top so far
+  mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
 };
 
 // Deposits disks in order. onto_* (may be empty) are disks already in place. progress(k) is

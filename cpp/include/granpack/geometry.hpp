@@ -28,12 +28,13 @@ inline Vec2 arc_velocity(int s, double a) { return {s * std::cos(a), -std::sin(a
 // Angles at which the slide circle (centre b, radius reach) crosses the circle of radius
 // reach_c about c: returns false if they do not cross; otherwise the centre angle alpha of c
 // seen from b (same convention as arc_point) and the half-width beta, so that the centre is
-// inside the circle about c exactly for |a - alpha| < beta (mod 2 pi).
-inline bool arc_crossing(Vec2 b, double reach, int s, Vec2 c, double reach_c, double& alpha,
-                         double& beta) {
+// inside the circle about c exactly for |a - alpha| < beta (mod 2 pi). Circles that overlap by
+// no more than `graze` only graze: acos is ill-conditioned there and rounding alone would decide.
+inline bool arc_crossing(Vec2 b, double reach, int s, Vec2 c, double reach_c, double graze,
+                         double& alpha, double& beta) {
   const double cx = c.x - b.x, cy = c.y - b.y;
-  const double dc = std::hypot(cx, cy);
-  if (dc == 0.0) return false;
+  const double dc = std::sqrt(cx * cx + cy * cy);
+  if (dc == 0.0 || reach + reach_c - dc <= graze) return false;
   const double k = (reach * reach + dc * dc - reach_c * reach_c) / (2.0 * reach * dc);
   if (k >= 1.0 || k <= -1.0) return false;
   alpha = std::atan2(s * cx, cy);

@@ -3,6 +3,8 @@
 // thousands of small cells. Each cell is an intrusive singly linked list of disk ids; each grid
 // column keeps the highest disk top in it, so a fall can start near the surface.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -17,10 +19,14 @@ struct GridLevel {
   std::vector<double> top;                   // per column, max(y + r); -inf when empty
   int64_t count = 0;
 
-  int64_t col_of(double x) const;
-  int64_t row_of(double y) const;
+  int64_t col_of(double x) const { return static_cast<int64_t>(std::floor(x * inv_h)); }
+  int64_t row_of(double y) const { return static_cast<int64_t>(std::floor(std::max(y, 0.0) * inv_h)); }
   // Clamp a column range to the columns that exist; false if nothing is left.
-  bool clamp_cols(int64_t& lo, int64_t& hi) const;
+  bool clamp_cols(int64_t& lo, int64_t& hi) const {
+    lo = std::max(lo, col0);
+    hi = std::min(hi, col0 + static_cast<int64_t>(cols.size()) - 1);
+    return lo <= hi;
+  }
 };
 
 class DiskGrid {

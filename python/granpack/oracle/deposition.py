@@ -61,7 +61,7 @@ def _place(disks, r, x, scene):
         for j, (bx, by, rb) in enumerate(disks):
             reach = r + rb
             dx = abs(ax - bx)
-            if j == exclude or dx >= reach:
+            if j == exclude or dx >= reach - tau:  # grazing: the fall does not press on it
                 continue
             yc = by + math.sqrt((reach - dx) * (reach + dx))
             if yc <= ay + tau:
@@ -92,7 +92,8 @@ def _place(disks, r, x, scene):
                 return (width - r if hit == RIGHT_WALL else r, ay), WALL_STOP, (on, hit)
             if rank == RANK["disk"]:
                 cx = disks[hit][0]
-                if bx <= ax <= cx or cx <= ax <= bx:
+                # brackets within the tie tolerance: a centre exactly above C counts as cradled
+                if bx - tau <= ax <= cx + tau or cx - tau <= ax <= bx + tau:
                     return (ax, ay), CRADLED, (on, hit)
                 on = hit
                 continue
@@ -116,8 +117,10 @@ def _arc_ends(ax, ay, r, bx, by, side, reach, a0, tau, tau_a, width, walls):
         q = (width - r - bx) / reach if side > 0 else (bx - r) / reach
         if gap <= tau:
             ends.append((a0, RANK["wall"], wall))
-        elif q <= 1.0 + tau_a:
-            ends.append((max(math.asin(min(q, 1.0)), a0), RANK["wall"], wall))
+        elif abs(reach * (1.0 - q)) <= tau:  # the wall is reached at the equator
+            ends.append((max(math.pi / 2, a0), RANK["wall"], wall))
+        elif q < 1.0:
+            ends.append((max(math.asin(q), a0), RANK["wall"], wall))
     ends.append((max(math.pi / 2, a0), RANK["equator"], NO_SUPPORT))
     return ends
 
@@ -134,7 +137,8 @@ def _disk_events(disks, on, ax, ay, r, bx, by, side, reach, a0, tau, tau_a, arc_
             continue
         # The centre is inside the circle of radius reach_c about C for |a - alpha| < beta.
         k = (reach * reach + dc * dc - reach_c * reach_c) / (2.0 * reach * dc)
-        crosses = -1.0 < k < 1.0
+        # circles overlapping by no more than tau only graze (acos is ill-conditioned there)
+        crosses = -1.0 < k < 1.0 and reach + reach_c - dc > tau
         if crosses:
             alpha = math.atan2(side * (cx - bx), cy - by)
             entry = _wrap(alpha - math.acos(k), a0 - tau_a)
