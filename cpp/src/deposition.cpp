@@ -45,13 +45,15 @@ std::string fmt(double v) {
 
 }  // namespace
 
-Deposition::Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi)
-    : p_(params), tan_theta_(std::tan(params.theta)), grid_(r_big, x_lo, x_hi) {}
+Deposition::Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi,
+                       const std::vector<double>& radii)
+    : p_(params), tan_theta_(std::tan(params.theta)), grid_(r_big, x_lo, x_hi, radii) {}
 
 void Deposition::add_placed(double r, const Placement& p) {
   grid_.insert(static_cast<int32_t>(r_.size()), p.centre.x, p.centre.y, r);
   r_.push_back(r);
   placed_.push_back(p);
+  disks_.push_back({p.centre.x, p.centre.y, r});
   top_ = std::max(top_, p.centre.y + r);
 }
 
@@ -87,8 +89,9 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
         if ((row + 2) * L.h + rise < best - tau) break;  // +2 rows: slack for rounding in row_of
         for (int32_t id = col[row]; id >= 0; id = grid_.next(id)) {
           if (id == exclude) continue;
-          const Vec2 b = placed_[id].centre;
-          const double reach_b = r + r_[id];
+          const Disk& d = disks_[id];
+          const Vec2 b{d.x, d.y};
+          const double reach_b = r + d.r;
           // Grazing (to within the tie tolerance): the fall does not press on it.
           if (std::fabs(x - b.x) >= reach_b - tau) continue;
           const double yc = landing_height(x, b.x, b.y, reach_b);
@@ -104,21 +107,17 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
   return c;
 }
 
-bool Deposition::stable_on(double r, Vec2 pos, int64_t on) const {
-  const Vec2 b = centre(on);
-  const double a = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
+// Coulomb check of SPEC 3.3 for a disk resting at angle a from the top of its support.
+bool Deposition::stable_on(double r, double a) const {
   const double w = p_.gs * kPi * r * r;
-  const double hs = w * std::sin(a);
-  const double s = w * std::cos(a) * tan_theta_ + p_.cohesion;
-  return hs <= s;
+  return w * std::sin(a) <= w * std::cos(a) * tan_theta_ + p_.cohesion;
 }
 
-Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double tau,
+Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a0, double tau,
                                         double& a_event) const {
   const Vec2 b = centre(on);
   const double reach = r + r_[on];
   const int s = pos.x - b.x >= 0.0 ? 1 : -1;
-  const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
   const double tau_a = tau / reach;
 
   // Floor, wall and equator end the arc wherever it has not ended before.
@@ -150,8 +149,9 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double t
   double first_disk = kInf;
   auto consider = [&](int32_t id) {
     if (id == on) return;
-    const Vec2 c = placed_[id].centre;
-    const double reach_c = r + r_[id];
+    const Disk& d = disks_[id];
+    const Vec2 c{d.x, d.y};
+    const double reach_c = r + d.r;
     const double bcx = c.x - b.x, bcy = c.y - b.y, far = reach + reach_c;
     if (bcx * bcx + bcy * bcy > far * far) return;  // C cannot meet the slide circle
     const double g0 = std::sqrt((pos.x - c.x) * (pos.x - c.x) + (pos.y - c.y) * (pos.y - c.y)) - reach_c;
@@ -214,18 +214,18 @@ const Placement& Deposition::drop(double r, double x_drop) {
         throw std::runtime_error("deposition: disk " + std::to_string(self) +
                                  " did not come to rest after " + std::to_string(max_events) +
                                  " events (a bug: please report its radii and drops)");
-      if (stable_on(r, pos, on)) {
+      const Vec2 b = centre(on);
+      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
+      if (stable_on(r, a0)) {
         out.stop = Stop::Perched;
         out.support[0] = on;
         done = true;
         break;
       }
-      const Vec2 b = centre(on);
       const double reach = r + r_[on];
       const int s = pos.x - b.x >= 0.0 ? 1 : -1;
-      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
       double a = a0;
-      const Candidate e = slide(r, pos, on, tau, a);
+      const Candidate e = slide(r, pos, on, a0, tau, a);
       if (a > a0) pos = arc_point(b, reach, s, a);
       if (e.rank == kRankFloor) {
         pos.y = r;
@@ -308,7 +308,7 @@ DepositionResult deposit(const DepositionParams& params, const std::vector<doubl
     res.placements = onto;
     return res;
   }
-  Deposition dep(params, r_big, x_lo, x_hi);
+  Deposition dep(params, r_big, x_lo, x_hi, radii);
   for (size_t i = 0; i < onto.size(); ++i) dep.add_placed(onto_radii[i], onto[i]);
   constexpr size_t kProgressEvery = 4096;
   for (size_t i = 0; i < radii.size(); ++i) {

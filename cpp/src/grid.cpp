@@ -10,15 +10,26 @@ namespace {
 constexpr int kMaxLevels = 60;
 }
 
-DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi)
-    : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi) {}
+DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi, const std::vector<double>& radii)
+    : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi), octave_level_(kMaxLevels) {
+  std::vector<size_t> count(kMaxLevels, 0);
+  for (double r : radii)
+    if (r > 0.0) ++count[octave_of(r)];
+  // An octave with under 5 % of the disks joins the larger octave above it (its level keeps the
+  // larger radius bound, which is still an upper bound for its disks).
+  const double sparse = 0.05 * static_cast<double>(radii.size());
+  for (int k = 0; k < kMaxLevels; ++k)
+    octave_level_[k] = (k > 0 && static_cast<double>(count[k]) < sparse) ? octave_level_[k - 1] : k;
+}
 
-int DiskGrid::level_of(double r) const {
-  // Level k holds r in (r_big / 2^(k+1), r_big / 2^k]; ilogb is the exact floor(log2).
+int DiskGrid::octave_of(double r) const {
+  // Octave k holds r in (r_big / 2^(k+1), r_big / 2^k]; ilogb is the exact floor(log2).
   const double q = r_big_ / r;
   if (!(q >= 1.0)) return 0;
   return std::min(std::ilogb(q), kMaxLevels - 1);
 }
+
+int DiskGrid::level_of(double r) const { return octave_level_[octave_of(r)]; }
 
 void DiskGrid::insert(int32_t id, double x, double y, double r) {
   const int k = level_of(r);

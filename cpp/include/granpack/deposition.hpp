@@ -39,7 +39,9 @@ class Deposition {
  public:
   // r_big: the largest radius this deposition will hold (sizes the spatial index).
   // x_lo..x_hi: where disks are expected (the box, or the drop range when walls are off).
-  Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi);
+  // radii (optional): the radii to come, to shape the spatial index.
+  Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi,
+             const std::vector<double>& radii = {});
 
   // Adds an already placed disk (continuing onto an existing packing); no checks.
   void add_placed(double r, const Placement& p);
@@ -57,13 +59,17 @@ class Deposition {
     int64_t id;
   };
   Candidate fall(double r, Vec2& pos, int64_t exclude, double tau) const;
-  Candidate slide(double r, Vec2 pos, int64_t on, double tau, double& a_event) const;
-  bool stable_on(double r, Vec2 pos, int64_t on) const;
-  Vec2 centre(int64_t i) const { return placed_[static_cast<size_t>(i)].centre; }
+  Candidate slide(double r, Vec2 pos, int64_t on, double a0, double tau, double& a_event) const;
+  bool stable_on(double r, double a) const;
+  Vec2 centre(int64_t i) const { return {disks_[i].x, disks_[i].y}; }
+  struct Disk {
+    double x, y, r;
+  };
 
   DepositionParams p_;
   double tan_theta_;
   DiskGrid grid_;
+  std::vector<Disk> disks_;  // packed copy of the geometry for the hot loops
   std::vector<double> r_;
   std::vector<Placement> placed_;
   double top_ = 0.0;  // highest disk top so far

@@ -19,8 +19,13 @@ struct GridLevel {
   std::vector<double> top;                   // per column, max(y + r); -inf when empty
   int64_t count = 0;
 
-  int64_t col_of(double x) const { return static_cast<int64_t>(std::floor(x * inv_h)); }
-  int64_t row_of(double y) const { return static_cast<int64_t>(std::floor(std::max(y, 0.0) * inv_h)); }
+  int64_t col_of(double x) const { return floor_int(x * inv_h); }
+  int64_t row_of(double y) const { return floor_int(std::max(y, 0.0) * inv_h); }
+  // floor() without a libm call (inlined; exact for the magnitudes of grid indices).
+  static int64_t floor_int(double v) {
+    const int64_t i = static_cast<int64_t>(v);
+    return i - (v < static_cast<double>(i));
+  }
   // Clamp a column range to the columns that exist; false if nothing is left.
   bool clamp_cols(int64_t& lo, int64_t& hi) const {
     lo = std::max(lo, col0);
@@ -32,7 +37,9 @@ struct GridLevel {
 class DiskGrid {
  public:
   // r_big: the largest radius that will ever be inserted; x_lo..x_hi: expected extent (hint).
-  DiskGrid(double r_big, double x_lo, double x_hi);
+  // radii (optional): the radii to come; octaves holding few of them share the next larger
+  // octave's grid, since scanning a sparse grid of small cells costs more than it saves.
+  DiskGrid(double r_big, double x_lo, double x_hi, const std::vector<double>& radii = {});
 
   void insert(int32_t id, double x, double y, double r);
   int32_t next(int32_t id) const { return next_[id]; }
@@ -57,8 +64,10 @@ class DiskGrid {
   }
 
  private:
+  int octave_of(double r) const;
   int level_of(double r) const;
   double r_big_;
+  std::vector<int> octave_level_;  // octave -> level index (merged sparse octaves)
   double x_lo_, x_hi_;
   std::vector<GridLevel> levels_;
   std::vector<int32_t> next_;
