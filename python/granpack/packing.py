@@ -71,6 +71,15 @@ class Packing:
         """Packed height: the highest disk top (0 for an empty packing)."""
         return float((self.centers[:, 1] + self.radii).max()) if self.n else 0.0
 
+    def first(self, k: int) -> "Packing":
+        """The packing as it was after its first k disks (supports only point backwards)."""
+        k = _validate.integer("k", k, lo=0)
+        if k > self.n:
+            raise ValueError(f"k must be <= n = {self.n}, got {k}")
+        draws = None if self.draws is None else self.draws[:k]
+        return Packing(self.centers[:k], self.radii[:k], self.stop_code[:k], self.supports[:k],
+                       dict(self.params, n=k), draws)
+
     def stop_counts(self) -> dict:
         counts = np.bincount(self.stop_code, minlength=len(STOP_REASONS))
         return {name: int(c) for name, c in zip(STOP_REASONS, counts)}
