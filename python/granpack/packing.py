@@ -120,10 +120,11 @@ class Packing:
                     fh.write(f"# granpack packing; params = {json.dumps(_jsonable(self.params))}\n")
                     fh.write("# supports: disk index, or -1 floor, -2 left wall, -3 right wall, -4 none\n")
                     fh.write("x,y,r,stop,support_0,support_1\n")
-                    stop = self.stop
-                    for k in range(self.n):  # CSV is for people; the loop is I/O-bound anyway
-                        fh.write(f"{self.centers[k, 0]!r},{self.centers[k, 1]!r},{self.radii[k]!r},"
-                                 f"{stop[k]},{self.supports[k, 0]},{self.supports[k, 1]}\n")
+                    # repr of Python floats round-trips exactly
+                    cols = zip(self.centers[:, 0].tolist(), self.centers[:, 1].tolist(),
+                               self.radii.tolist(), self.stop.tolist(),
+                               self.supports[:, 0].tolist(), self.supports[:, 1].tolist())
+                    fh.writelines(f"{x!r},{y!r},{r!r},{s},{a},{b}\n" for x, y, r, s, a, b in cols)
         return path
 
     @classmethod
@@ -140,13 +141,10 @@ class Packing:
             with open(path) as fh:
                 first = fh.readline()
             params = json.loads(first.split("params = ", 1)[1])
-            rows = np.genfromtxt(path, delimiter=",", comments="#", names=True, dtype=None,
-                                 encoding="utf-8")
-            rows = np.atleast_1d(rows)
-            code = np.array([STOP_REASONS.index(s) for s in rows["stop"]], dtype=np.int8)
-            centers = np.column_stack([rows["x"], rows["y"]]) if rows.size else np.zeros((0, 2))
-            return cls(centers, rows["r"], code,
-                       np.column_stack([rows["support_0"], rows["support_1"]]), params)
+            rows = np.loadtxt(path, delimiter=",", skiprows=3, dtype=str, ndmin=2)
+            code = np.array([STOP_REASONS.index(s) for s in rows[:, 3]], dtype=np.int8)
+            return cls(rows[:, 0:2].astype(np.float64), rows[:, 2].astype(np.float64), code,
+                       rows[:, 4:6].astype(np.int64), params)
         raise ValueError(f"path must end in .npz or .csv, got {str(path)!r}")
 
 
@@ -207,19 +205,19 @@ def check_drops(radii, x_drop, scene: dict, onto) -> tuple[np.ndarray, np.ndarra
         raise ValueError(f"radii and x_drop must have the same length, got {r.size} and {x.size}")
     k = _validate.first_bad(~(r > 0) | ~np.isfinite(r))
     if k is not None:
-        raise ValueError(f"radii[{k}] must be positive and finite, got {r[k]!r}")
+        raise ValueError(f"radii[{k}] must be positive and finite, got {float(r[k])!r}")
     k = _validate.first_bad(~np.isfinite(x))
     if k is not None:
-        raise ValueError(f"x_drop[{k}] must be finite, got {x[k]!r}")
+        raise ValueError(f"x_drop[{k}] must be finite, got {float(x[k])!r}")
     w = scene["width"]
     if scene["walls"]:
         k = _validate.first_bad(2 * r > w)
         if k is not None:
-            raise ValueError(f"radii[{k}] = {r[k]!r} is more than half the width {w!r}")
+            raise ValueError(f"radii[{k}] = {float(r[k])!r} is more than half the width {w!r}")
         k = _validate.first_bad((x < r) | (x > w - r))
         if k is not None:
-            raise ValueError(f"x_drop[{k}] = {x[k]!r} is outside [r, width - r] = "
-                             f"[{r[k]!r}, {w - r[k]!r}]")
+            raise ValueError(f"x_drop[{k}] = {float(x[k])!r} is outside [r, width - r] = "
+                             f"[{float(r[k])!r}, {float(w - r[k])!r}]")
     if onto is not None:
         if not isinstance(onto, Packing):
             raise ValueError(f"onto must be a Packing or None, got {type(onto).__name__}")
@@ -288,7 +286,7 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
         k = _validate.first_bad(x_lo > x_hi)
         if k is not None:
             raise ValueError(f"drop_window {drop_window!r} leaves no room inside the box for a "
-                             f"disk of radius {radii[k]!r}")
+                             f"disk of radius {float(radii[k])!r}")
     else:
         if drop_window is None:
             x_lo, x_hi = radii, width - radii

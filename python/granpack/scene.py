@@ -51,7 +51,7 @@ class Scene:
 def _check(table: dict, allowed: dict, where: str, source: str) -> None:
     for key, value in table.items():
         if key not in allowed:
-            raise ValueError(f"scene {source}: unknown key {where}{key!r} "
+            raise ValueError(f"scene {source}: unknown key '{where}{key}' "
                              f"(allowed: {', '.join(sorted(allowed))})")
         want = allowed[key]
         ok = isinstance(value, want) and not (want in (int, float) and isinstance(value, bool))
@@ -59,7 +59,7 @@ def _check(table: dict, allowed: dict, where: str, source: str) -> None:
             ok = True
         if not ok:
             names = "/".join(t.__name__ for t in (want if isinstance(want, tuple) else (want,)))
-            raise ValueError(f"scene {source}: key {where}{key!r} must be {names}, got {value!r}")
+            raise ValueError(f"scene {source}: key '{where}{key}' must be {names}, got {value!r}")
 
 
 def from_dict(data: dict, source: str = "<dict>") -> Scene:

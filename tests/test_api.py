@@ -1,0 +1,112 @@
+"""The public API: results, files, and every bad input of the issue (a ValueError that names
+the parameter and the value)."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import granpack
+
+
+def test_packing_attributes():
+    p = granpack.pack(200, "G", theta=0.4, seed=1)
+    assert p.centers.shape == (200, 2) and p.centers.dtype == np.float64
+    assert p.radii.shape == (200,) and p.supports.shape == (200, 2)
+    assert p.supports.dtype == np.int64
+    assert set(p.stop) <= set(granpack.STOP_REASONS)
+    assert p.width == 1.0 and p.theta == 0.4 and p.params["seed"] == 1
+    assert p.params["gradation"] == "G" and p.params["r_max"] == 0.08
+    assert sum(p.stop_counts().values()) == 200
+    assert "Packing(n=200" in repr(p)
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".csv"])
+def test_save_and_load(tmp_path, suffix):
+    p = granpack.pack(150, "M", theta=0.4, cohesion=0.003, seed=3)
+    path = p.save(tmp_path / f"p{suffix}")
+    q = granpack.Packing.load(path)
+    assert q == p and q.params == json.loads(json.dumps(p.params))
+    assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
+
+
+def test_empty_and_zero():
+    p = granpack.pack(0, "S", seed=0)
+    assert p.n == 0 and p.height == 0.0
+    assert granpack.deposit([], []).n == 0
+
+
+def test_drop_window_and_no_walls():
+    p = granpack.pack(500, "S", r_max=0.01, seed=0, drop_window=(0.45, 0.55), theta=0.4)
+    assert p.params["drop_window"] == [0.45, 0.55]
+    floor = p.stop == "floor"
+    assert np.all(p.draws[:, 1] < 1) and floor.any()
+    q = granpack.deposit([0.1], [-5.0], walls=False)  # any abscissa on an open floor
+    np.testing.assert_allclose(q.centers, [[-5.0, 0.1]])
+
+
+def test_progress_callback():
+    seen = []
+    granpack.pack(20_000, "S", r_max=0.002, seed=0, progress=seen.append)
+    assert seen and seen == sorted(seen) and seen[-1] < 20_000
+
+
+OK = dict(radii=[0.1, 0.1], x_drop=[0.3, 0.6])
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(radii=[0.1, 0.0], x_drop=[0.3, 0.6]), r"radii\[1\] must be positive.*0\.0"),
+    (dict(radii=[-0.1, 0.1], x_drop=[0.3, 0.6]), r"radii\[0\] must be positive.*-0\.1"),
+    (dict(radii=[0.1, math.nan], x_drop=[0.3, 0.6]), r"radii\[1\] must be positive.*nan"),
+    (dict(radii=[0.6, 0.1], x_drop=[0.5, 0.6]), r"radii\[0\] = 0\.6 is more than half the width"),
+    (dict(radii=[0.1, 0.1], x_drop=[0.05, 0.6]), r"x_drop\[0\] = 0\.05 is outside"),
+    (dict(radii=[0.1, 0.1], x_drop=[0.3, 0.95]), r"x_drop\[1\] = 0\.95 is outside"),
+    (dict(radii=[0.1, 0.1], x_drop=[0.3, math.nan]), r"x_drop\[1\] must be finite.*nan"),
+    (dict(radii=[0.1, 0.1], x_drop=[0.3]), "same length, got 2 and 1"),
+    (dict(OK, theta=-0.1), r"theta must be >= 0.*-0\.1"),
+    (dict(OK, theta=math.pi / 2), "theta must be <"),
+    (dict(OK, theta=math.nan), "theta must be a finite"),
+    (dict(OK, cohesion=-1e-3), r"cohesion must be >= 0.*-0\.001"),
+    (dict(OK, gs=0.0), r"gs must be > 0.*0\.0"),
+    (dict(OK, gs=-2), "gs must be > 0.*-2"),
+    (dict(OK, width=0), "width must be > 0"),
+    (dict(OK, walls="yes"), "walls must be True or False"),
+    (dict(radii=[[0.1]], x_drop=[0.3]), "radii must be a 1-D array"),
+    (dict(radii="abc", x_drop=[0.3]), "radii must be a 1-D array of numbers"),
+])
+@pytest.mark.parametrize("deposit", [granpack.deposit, granpack.oracle.deposit])
+def test_bad_deposit_input(deposit, kwargs, match):
+    kw = dict(kwargs)
+    with pytest.raises(ValueError, match=match):
+        deposit(kw.pop("radii"), kw.pop("x_drop"), **kw)
+
+
+@pytest.mark.parametrize("args,kwargs,match", [
+    ((-1, "S"), {}, "n must be >= 0, got -1"),
+    ((2.5, "S"), {}, "n must be an integer, got 2.5"),
+    ((10, "S"), dict(r_max=0.0), "r_max must be > 0"),
+    ((10, "S"), dict(r_max=0.6), "r_max = 0.6 is more than half the width"),
+    ((10, granpack.Gradation([0, 0.5, 1], [0, 0, 1])), {}, "r_max must be given"),
+    ((10, "S"), dict(drop_window=(0.6, 0.4)), "drop_window must be finite with lo <= hi"),
+    ((10, "S"), dict(drop_window=(0.0, 0.01)), "drop_window .* leaves no room"),
+    ((10, "S"), dict(drop_window=5), r"drop_window must be a pair"),
+    ((10, "S"), dict(theta=2.0), "theta must be <"),
+    ((10, "S"), dict(cohesion=-1.0), "cohesion must be >= 0"),
+])
+def test_bad_pack_input(args, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        granpack.pack(*args, **kwargs)
+
+
+def test_bad_onto_and_files(tmp_path):
+    p = granpack.pack(10, "S", seed=0)
+    with pytest.raises(ValueError, match="onto has width=1.0"):
+        granpack.deposit([0.1], [1.0], width=2.0, onto=p)
+    with pytest.raises(ValueError, match="onto must be a Packing"):
+        granpack.deposit([0.1], [0.5], onto="p")
+    with pytest.raises(ValueError, match=r"must end in \.npz or \.csv"):
+        p.save(tmp_path / "p.txt")
+    with pytest.raises(ValueError, match="is not a file"):
+        granpack.Packing.load(tmp_path / "missing.npz")
+    with pytest.raises(ValueError, match="k must be <= n"):
+        p.first(11)
