@@ -110,3 +110,27 @@ def test_bad_onto_and_files(tmp_path):
         granpack.Packing.load(tmp_path / "missing.npz")
     with pytest.raises(ValueError, match="k must be <= n"):
         p.first(11)
+
+
+def test_ctrl_c_stops_a_long_deposit():
+    """SIGINT during a multi-second C++ deposit raises KeyboardInterrupt promptly (the GIL is
+    released and signals are checked every few thousand disks)."""
+    import signal
+    import subprocess
+    import sys
+
+    code = ("import numpy as np, granpack\n"
+            "n = 5_000_000\nr = np.full(n, 2e-4)\n"
+            "x = r + np.random.default_rng(0).random(n) * (1 - 2 * r)\n"
+            "print('go', flush=True)\n"
+            "try:\n    granpack.deposit(r, x, theta=0.4)\n    print('finished')\n"
+            "except KeyboardInterrupt:\n    print('interrupted')\n")
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert child.stdout.readline().strip() == "go"
+    import time
+
+    time.sleep(0.5)
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=120)
+    assert out.strip() == "interrupted"

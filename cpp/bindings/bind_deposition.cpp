@@ -1,40 +1,43 @@
-// Thin binding of the deposition engine: NumPy arrays in and out, GIL released while it runs.
-#include <pybind11/functional.h>
+// Thin binding of the deposition engine: NumPy arrays in and out (outputs handed over without a
+// copy), GIL released while it runs, Ctrl-C checked every few thousand disks.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include "granpack/deposition.hpp"
 
 namespace py = pybind11;
-using granpack::Placement;
 
 namespace {
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using Ints = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
-using Codes = py::array_t<int8_t, py::array::c_style | py::array::forcecast>;
+template <class T>
+using In = py::array_t<T, py::array::c_style | py::array::forcecast>;
 
-std::vector<double> to_vector(const Doubles& a) { return {a.data(), a.data() + a.size()}; }
+template <class T>
+std::vector<T> copy_of(const In<T>& a) {
+  return {a.data(), a.data() + a.size()};
+}
 
-py::tuple deposit(const Doubles& radii, const Doubles& x_drop, double width, double theta,
-                  double cohesion, double gs, bool walls, const Doubles& onto_radii,
-                  const Doubles& onto_centers, const Codes& onto_stop, const Ints& onto_supports,
-                  const py::object& progress) {
-  const size_t m = static_cast<size_t>(onto_radii.size());
-  if (static_cast<size_t>(onto_centers.size()) != 2 * m || static_cast<size_t>(onto_stop.size()) != m ||
-      static_cast<size_t>(onto_supports.size()) != 2 * m)
-    throw std::invalid_argument("onto arrays have inconsistent lengths");
-  std::vector<Placement> onto(m);
-  for (size_t i = 0; i < m; ++i) {
-    onto[i].centre = {onto_centers.data()[2 * i], onto_centers.data()[2 * i + 1]};
-    onto[i].stop = static_cast<granpack::Stop>(onto_stop.data()[i]);
-    onto[i].support[0] = onto_supports.data()[2 * i];
-    onto[i].support[1] = onto_supports.data()[2 * i + 1];
-  }
+// A NumPy array that owns a moved-in std::vector.
+template <class T>
+py::array_t<T> adopt(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(v));
+  py::capsule free_it(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), free_it);
+}
+
+py::tuple deposit(const In<double>& radii, const In<double>& x_drop, double width, double theta,
+                  double cohesion, double gs, bool walls, const In<double>& onto_radii,
+                  const In<double>& onto_centers, const In<int8_t>& onto_stop,
+                  const In<int64_t>& onto_supports, const py::object& progress) {
+  if (radii.size() != x_drop.size())
+    throw std::invalid_argument("radii and x_drop must have the same length");
+  granpack::PackingArrays onto;
+  onto.radii = copy_of(onto_radii);
+  onto.centres = copy_of(onto_centers);
+  onto.stop = copy_of(onto_stop);
+  onto.supports = copy_of(onto_supports);
   const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
-  const std::vector<double> r = to_vector(radii), x = to_vector(x_drop), ro = to_vector(onto_radii);
   bool interrupted = false;
-  // Called every few thousand disks: Ctrl-C and the caller's progress report.
   auto hook = [&](size_t done) {
     py::gil_scoped_acquire gil;
     if (PyErr_CheckSignals() != 0) {
@@ -47,25 +50,15 @@ py::tuple deposit(const Doubles& radii, const Doubles& x_drop, double width, dou
   granpack::DepositionResult res;
   {
     py::gil_scoped_release release;
-    res = granpack::deposit(params, r, x, ro, onto, hook);
+    res = granpack::deposit(params, radii.data(), x_drop.data(), static_cast<size_t>(radii.size()),
+                            onto, hook);
   }
   if (interrupted) throw py::error_already_set();
-  const py::ssize_t n = static_cast<py::ssize_t>(res.placements.size());
-  py::array_t<double> centers({n, py::ssize_t(2)});
-  py::array_t<int8_t> stop(n);
-  py::array_t<int64_t> supports({n, py::ssize_t(2)});
-  auto c = centers.mutable_unchecked<2>();
-  auto st = stop.mutable_unchecked<1>();
-  auto sp = supports.mutable_unchecked<2>();
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const Placement& p = res.placements[static_cast<size_t>(i)];
-    c(i, 0) = p.centre.x;
-    c(i, 1) = p.centre.y;
-    st(i) = static_cast<int8_t>(p.stop);
-    sp(i, 0) = p.support[0];
-    sp(i, 1) = p.support[1];
-  }
-  return py::make_tuple(centers, stop, supports, res.completed);
+  granpack::PackingArrays& a = res.arrays;
+  const auto n = static_cast<py::ssize_t>(a.size());
+  return py::make_tuple(adopt(std::move(a.centres), {n, 2}), adopt(std::move(a.radii), {n}),
+                        adopt(std::move(a.stop), {n}), adopt(std::move(a.supports), {n, 2}),
+                        res.completed);
 }
 
 }  // namespace
@@ -80,5 +73,6 @@ void bind_deposition(py::module_& m) {
         py::arg("theta"), py::arg("cohesion"), py::arg("gs"), py::arg("walls"),
         py::arg("onto_radii"), py::arg("onto_centers"), py::arg("onto_stop"),
         py::arg("onto_supports"), py::arg("progress") = py::none(),
-        "Deposit disks in order; returns (centers, stop codes, supports, completed).");
+        "Deposit disks in order onto the given disks; returns (centers, radii, stop codes, "
+        "supports, completed).");
 }

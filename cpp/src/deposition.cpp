@@ -46,15 +46,31 @@ std::string fmt(double v) {
 }  // namespace
 
 Deposition::Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi,
-                       const std::vector<double>& radii)
-    : p_(params), tan_theta_(std::tan(params.theta)), grid_(r_big, x_lo, x_hi, radii) {}
+                       const double* radii, size_t n)
+    : p_(params), tan_theta_(std::tan(params.theta)), grid_(r_big, x_lo, x_hi, radii, n) {}
 
 void Deposition::add_placed(double r, const Placement& p) {
-  grid_.insert(static_cast<int32_t>(r_.size()), p.centre.x, p.centre.y, r);
-  r_.push_back(r);
-  placed_.push_back(p);
+  grid_.insert(static_cast<int32_t>(disks_.size()), p.centre.x, p.centre.y, r);
   disks_.push_back({p.centre.x, p.centre.y, r});
+  stop_.push_back(static_cast<int8_t>(p.stop));
+  supports_.push_back(p.support[0]);
+  supports_.push_back(p.support[1]);
   top_ = std::max(top_, p.centre.y + r);
+}
+
+PackingArrays Deposition::release() {
+  PackingArrays a;
+  a.centres.resize(2 * disks_.size());
+  a.radii.resize(disks_.size());
+  for (size_t i = 0; i < disks_.size(); ++i) {
+    a.centres[2 * i] = disks_[i].x;
+    a.centres[2 * i + 1] = disks_[i].y;
+    a.radii[i] = disks_[i].r;
+  }
+  std::vector<Disk>().swap(disks_);
+  a.stop = std::move(stop_);
+  a.supports = std::move(supports_);
+  return a;
 }
 
 Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, double tau) const {
@@ -116,7 +132,7 @@ bool Deposition::stable_on(double r, double a) const {
 Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a0, double tau,
                                         double& a_event) const {
   const Vec2 b = centre(on);
-  const double reach = r + r_[on];
+  const double reach = r + disks_[on].r;
   const int s = pos.x - b.x >= 0.0 ? 1 : -1;
   const double tau_a = tau / reach;
 
@@ -191,11 +207,11 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   return win;
 }
 
-const Placement& Deposition::drop(double r, double x_drop) {
+Placement Deposition::drop(double r, double x_drop) {
   const double tau =
       kTieTolerance * std::max({p_.width, std::fabs(x_drop) + 2.0 * r, top_ + 2.0 * r});
-  const int64_t self = static_cast<int64_t>(r_.size());
-  const long max_events = 100000 + 10 * static_cast<long>(r_.size());
+  const int64_t self = static_cast<int64_t>(disks_.size());
+  const long max_events = 100000 + 10 * static_cast<long>(disks_.size());
   Placement out;
   Vec2 pos{x_drop, kInf};
   int64_t exclude = kNoSupport;
@@ -222,7 +238,7 @@ const Placement& Deposition::drop(double r, double x_drop) {
         done = true;
         break;
       }
-      const double reach = r + r_[on];
+      const double reach = r + disks_[on].r;
       const int s = pos.x - b.x >= 0.0 ? 1 : -1;
       double a = a0;
       const Candidate e = slide(r, pos, on, a0, tau, a);
@@ -260,19 +276,15 @@ const Placement& Deposition::drop(double r, double x_drop) {
   }
   out.centre = pos;
   add_placed(r, out);
-  return placed_.back();
+  return out;
 }
 
-DepositionResult deposit(const DepositionParams& params, const std::vector<double>& radii,
-                         const std::vector<double>& x_drop, const std::vector<double>& onto_radii,
-                         const std::vector<Placement>& onto,
+DepositionResult deposit(const DepositionParams& params, const double* radii,
+                         const double* x_drop, size_t n, const PackingArrays& onto,
                          const std::function<bool(size_t)>& progress) {
-  if (radii.size() != x_drop.size())
-    throw std::invalid_argument("radii and x_drop must have the same length, got " +
-                                std::to_string(radii.size()) + " and " +
-                                std::to_string(x_drop.size()));
-  if (onto_radii.size() != onto.size())
-    throw std::invalid_argument("onto radii and placements differ in length");
+  const size_t m = onto.size();
+  if (onto.centres.size() != 2 * m || onto.stop.size() != m || onto.supports.size() != 2 * m)
+    throw std::invalid_argument("onto arrays have inconsistent lengths");
   if (!(params.width > 0.0) || !std::isfinite(params.width))
     throw std::invalid_argument("width must be positive and finite, got " + fmt(params.width));
   if (!(params.theta >= 0.0 && params.theta < kHalfPi))
@@ -282,7 +294,7 @@ DepositionResult deposit(const DepositionParams& params, const std::vector<doubl
   if (!(params.gs > 0.0) || !std::isfinite(params.gs))
     throw std::invalid_argument("gs must be positive and finite, got " + fmt(params.gs));
   double r_big = 0.0, x_lo = 0.0, x_hi = params.width;
-  for (size_t i = 0; i < radii.size(); ++i) {
+  for (size_t i = 0; i < n; ++i) {
     const double r = radii[i], x = x_drop[i];
     if (!(r > 0.0) || !std::isfinite(r))
       throw std::invalid_argument("radii[" + std::to_string(i) + "] must be positive, got " + fmt(r));
@@ -298,28 +310,34 @@ DepositionResult deposit(const DepositionParams& params, const std::vector<doubl
     x_lo = std::min(x_lo, x - r);
     x_hi = std::max(x_hi, x + r);
   }
-  for (size_t i = 0; i < onto.size(); ++i) {
-    r_big = std::max(r_big, onto_radii[i]);
-    x_lo = std::min(x_lo, onto[i].centre.x);
-    x_hi = std::max(x_hi, onto[i].centre.x);
+  for (size_t i = 0; i < m; ++i) {
+    r_big = std::max(r_big, onto.radii[i]);
+    x_lo = std::min(x_lo, onto.centres[2 * i]);
+    x_hi = std::max(x_hi, onto.centres[2 * i]);
   }
   DepositionResult res;
   if (r_big == 0.0) {
-    res.placements = onto;
+    res.arrays = onto;
     return res;
   }
-  Deposition dep(params, r_big, x_lo, x_hi, radii);
-  for (size_t i = 0; i < onto.size(); ++i) dep.add_placed(onto_radii[i], onto[i]);
+  Deposition dep(params, r_big, x_lo, x_hi, radii, n);
+  for (size_t i = 0; i < m; ++i) {
+    Placement p;
+    p.centre = {onto.centres[2 * i], onto.centres[2 * i + 1]};
+    p.stop = static_cast<Stop>(onto.stop[i]);
+    p.support[0] = onto.supports[2 * i];
+    p.support[1] = onto.supports[2 * i + 1];
+    dep.add_placed(onto.radii[i], p);
+  }
   constexpr size_t kProgressEvery = 4096;
-  for (size_t i = 0; i < radii.size(); ++i) {
+  for (size_t i = 0; i < n; ++i) {
     if (progress && i % kProgressEvery == 0 && i > 0 && !progress(i)) {
       res.completed = false;
       break;
     }
     dep.drop(radii[i], x_drop[i]);
   }
-  res.placements.reserve(dep.size());
-  for (size_t i = 0; i < dep.size(); ++i) res.placements.push_back(dep.placement(i));
+  res.arrays = dep.release();
   return res;
 }
 

@@ -10,16 +10,26 @@ namespace {
 constexpr int kMaxLevels = 60;
 }
 
-DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi, const std::vector<double>& radii)
+DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi, const double* radii, size_t n)
     : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi), octave_level_(kMaxLevels) {
   std::vector<size_t> count(kMaxLevels, 0);
-  for (double r : radii)
-    if (r > 0.0) ++count[octave_of(r)];
+  for (size_t i = 0; i < n; ++i)
+    if (radii[i] > 0.0) ++count[octave_of(radii[i])];
   // An octave with under 5 % of the disks joins the larger octave above it (its level keeps the
   // larger radius bound, which is still an upper bound for its disks).
-  const double sparse = 0.05 * static_cast<double>(radii.size());
+  const double sparse = 0.05 * static_cast<double>(n);
   for (int k = 0; k < kMaxLevels; ++k)
     octave_level_[k] = (k > 0 && static_cast<double>(count[k]) < sparse) ? octave_level_[k - 1] : k;
+  // Cells at least as large as the area per disk of their level (the packed area estimated at a
+  // solid fraction of 0.8): a sparse level of small disks would otherwise be mostly empty cells,
+  // costing memory and scan time.
+  std::vector<size_t> in_level(kMaxLevels, 0);
+  double solid = 0.0;
+  for (size_t i = 0; i < n; ++i) solid += 3.141592653589793 * radii[i] * radii[i];
+  for (int k = 0; k < kMaxLevels; ++k) in_level[octave_level_[k]] += count[k];
+  cell_area_.assign(kMaxLevels, 0.0);
+  for (int k = 0; k < kMaxLevels; ++k)
+    if (in_level[k] > 0) cell_area_[k] = solid / 0.8 / static_cast<double>(in_level[k]);
 }
 
 int DiskGrid::octave_of(double r) const {
@@ -40,7 +50,7 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
       GridLevel& L = levels_[j];
       // A small margin keeps r <= r_bound despite rounding in the octave assignment.
       L.r_bound = std::ldexp(r_big_, -j) * (1.0 + 1e-12);
-      L.h = 2.0 * L.r_bound;
+      L.h = std::max(2.0 * L.r_bound, cell_area_.empty() ? 0.0 : std::sqrt(cell_area_[j]));
       L.inv_h = 1.0 / L.h;
     }
   }

@@ -240,11 +240,10 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
     scene = check_scene(width, theta, cohesion, gs, walls)
     r, x = check_drops(radii, x_drop, scene, onto)
     base = onto if onto is not None else _empty(scene)
-    centers, code, supports, _ = _core.deposit(
+    centers, radii_all, code, supports, _ = _core.deposit(
         r, x, scene["width"], scene["theta"], scene["cohesion"], scene["gs"], scene["walls"],
         base.radii, base.centers, base.stop_code, base.supports, progress)
-    params = dict(scene, n=int(len(base) + r.size))
-    return Packing(centers, np.concatenate([base.radii, r]), code, supports, params)
+    return Packing(centers, radii_all, code, supports, dict(scene, n=int(radii_all.size)))
 
 
 def _empty(scene) -> Packing:

@@ -35,22 +35,31 @@ struct Placement {
   int64_t support[2] = {kNoSupport, kNoSupport};
 };
 
+// A packing's arrays, laid out as NumPy receives them (row-major pairs).
+struct PackingArrays {
+  std::vector<double> centres;    // 2N: x0, y0, x1, y1, ...
+  std::vector<double> radii;      // N
+  std::vector<int8_t> stop;       // N, a Stop code
+  std::vector<int64_t> supports;  // 2N, disk ids or kFloor / kLeftWall / kRightWall / kNoSupport
+  size_t size() const { return radii.size(); }
+};
+
 class Deposition {
  public:
   // r_big: the largest radius this deposition will hold (sizes the spatial index).
   // x_lo..x_hi: where disks are expected (the box, or the drop range when walls are off).
-  // radii (optional): the radii to come, to shape the spatial index.
+  // radii, n (optional): the radii to come, to shape the spatial index.
   Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi,
-             const std::vector<double>& radii = {});
+             const double* radii = nullptr, size_t n = 0);
 
   // Adds an already placed disk (continuing onto an existing packing); no checks.
   void add_placed(double r, const Placement& p);
   // Drops one disk of radius r at abscissa x_drop and places it; returns where it stopped.
-  const Placement& drop(double r, double x_drop);
+  Placement drop(double r, double x_drop);
 
-  size_t size() const { return r_.size(); }
-  double radius(size_t i) const { return r_[i]; }
-  const Placement& placement(size_t i) const { return placed_[i]; }
+  size_t size() const { return disks_.size(); }
+  // Hands over the arrays (the Deposition is empty afterwards).
+  PackingArrays release();
 
  private:
   struct Candidate {
@@ -58,34 +67,33 @@ class Deposition {
     int rank;     // floor 0 < wall 1 < disk 2 < equator 3
     int64_t id;
   };
+  struct Disk {
+    double x, y, r;
+  };
   Candidate fall(double r, Vec2& pos, int64_t exclude, double tau) const;
   Candidate slide(double r, Vec2 pos, int64_t on, double a0, double tau, double& a_event) const;
   bool stable_on(double r, double a) const;
   Vec2 centre(int64_t i) const { return {disks_[i].x, disks_[i].y}; }
-  struct Disk {
-    double x, y, r;
-  };
 
   DepositionParams p_;
   double tan_theta_;
   DiskGrid grid_;
-  std::vector<Disk> disks_;  // packed copy of the geometry for the hot loops
-  std::vector<double> r_;
-  std::vector<Placement> placed_;
+  std::vector<Disk> disks_;  // the geometry, packed for the hot loops
+  std::vector<int8_t> stop_;
+  std::vector<int64_t> supports_;
   double top_ = 0.0;  // highest disk top so far
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
 };
 
-// Deposits disks in order. onto_* (may be empty) are disks already in place. progress(k) is
-// called every few thousand disks with the count placed so far; returning false stops early
-// (the result then holds the disks placed so far).
+// Deposits n disks in order onto `onto` (may be empty). progress(k) is called every few
+// thousand disks with the count placed so far; returning false stops early (the result then
+// holds the disks placed so far and completed = false).
 struct DepositionResult {
-  std::vector<Placement> placements;  // onto disks first, then the new ones
+  PackingArrays arrays;  // onto disks first, then the new ones
   bool completed = true;
 };
-DepositionResult deposit(const DepositionParams& params, const std::vector<double>& radii,
-                         const std::vector<double>& x_drop, const std::vector<double>& onto_radii,
-                         const std::vector<Placement>& onto,
+DepositionResult deposit(const DepositionParams& params, const double* radii,
+                         const double* x_drop, size_t n, const PackingArrays& onto,
                          const std::function<bool(size_t)>& progress = {});
 
 }  // namespace granpack

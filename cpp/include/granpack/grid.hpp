@@ -12,7 +12,7 @@ namespace granpack {
 
 struct GridLevel {
   double r_bound = 0.0;  // every disk in this level has radius <= r_bound
-  double h = 0.0;        // cell size (2 r_bound)
+  double h = 0.0;        // cell size (>= 2 r_bound)
   double inv_h = 0.0;
   int64_t col0 = 0;                          // grid column index of cols[0]
   std::vector<std::vector<int32_t>> cols;    // cols[c][row] = head disk id, or -1
@@ -37,9 +37,9 @@ struct GridLevel {
 class DiskGrid {
  public:
   // r_big: the largest radius that will ever be inserted; x_lo..x_hi: expected extent (hint).
-  // radii (optional): the radii to come; octaves holding few of them share the next larger
+  // radii[0..n) (optional): the radii to come; octaves holding few of them share the next larger
   // octave's grid, since scanning a sparse grid of small cells costs more than it saves.
-  DiskGrid(double r_big, double x_lo, double x_hi, const std::vector<double>& radii = {});
+  DiskGrid(double r_big, double x_lo, double x_hi, const double* radii = nullptr, size_t n = 0);
 
   void insert(int32_t id, double x, double y, double r);
   int32_t next(int32_t id) const { return next_[id]; }
@@ -68,6 +68,7 @@ class DiskGrid {
   int level_of(double r) const;
   double r_big_;
   std::vector<int> octave_level_;  // octave -> level index (merged sparse octaves)
+  std::vector<double> cell_area_;  // per level: the area per disk expected, or 0
   double x_lo_, x_hi_;
   std::vector<GridLevel> levels_;
   std::vector<int32_t> next_;
