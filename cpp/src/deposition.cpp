@@ -99,10 +99,12 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
       if (edge >= reach) continue;
       const double rise = std::sqrt((reach - edge) * (reach + edge));  // max landing above a centre
       const std::vector<int32_t>& col = L.cols[c - L.col0];
-      const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top, y0 + tau)),
+      // Centres in this column lie at most top - r_min high.
+      const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top - L.r_min, y0 + tau)),
                                                static_cast<int64_t>(col.size()) - 1);
       for (int64_t row = row_hi; row >= 0; --row) {
-        if ((row + 2) * L.h + rise < best - tau) break;  // +2 rows: slack for rounding in row_of
+        // Centres in this row lie below (row + 1) h (a relative 1e-9 covers rounding in row_of).
+        if ((row + 1) * L.h * (1.0 + 1e-9) + rise < best - tau) break;
         for (int32_t id = col[row]; id >= 0; id = grid_.next(id)) {
           if (id == exclude) continue;
           const Disk& d = disks_[id];
@@ -163,8 +165,12 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
 
   // Disks: walk the arc in growing sub-arcs and stop at the first one that holds an event.
   double first_disk = kInf;
+  // Sub-arc boxes overlap: a stamp per disk makes each candidate count once per slide.
+  if (++stamp_ == 0) std::fill(seen_.begin(), seen_.end(), 0u), stamp_ = 1;
+  if (seen_.size() < disks_.size()) seen_.resize(disks_.size(), 0u);
   auto consider = [&](int32_t id) {
-    if (id == on) return;
+    if (id == on || seen_[id] == stamp_) return;
+    seen_[id] = stamp_;
     const Disk& d = disks_[id];
     const Vec2 c{d.x, d.y};
     const double reach_c = r + d.r;

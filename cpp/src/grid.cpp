@@ -81,6 +81,7 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
   next_[id] = col[row];
   col[row] = id;
   L.top[c - L.col0] = std::max(L.top[c - L.col0], y + r);
+  L.r_min = L.count == 0 ? r : std::min(L.r_min, r);
   ++L.count;
 }
 

@@ -83,6 +83,8 @@ class Deposition {
   std::vector<int64_t> supports_;
   double top_ = 0.0;  // highest disk top so far
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
+  mutable std::vector<uint32_t> seen_;                    // per disk: last slide that examined it
+  mutable uint32_t stamp_ = 0;
 };
 
 // Deposits n disks in order onto `onto` (may be empty). progress(k) is called every few

@@ -12,6 +12,7 @@ namespace granpack {
 
 struct GridLevel {
   double r_bound = 0.0;  // every disk in this level has radius <= r_bound
+  double r_min = 0.0;    // and >= r_min (the smallest inserted so far)
   double h = 0.0;        // cell size (>= 2 r_bound)
   double inv_h = 0.0;
   int64_t col0 = 0;                          // grid column index of cols[0]
