@@ -21,7 +21,9 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # The pure C++ core: no pybind11 here, usable from a C++ program.
 add_library(granpack_core STATIC
   cpp/src/grid.cpp
-  cpp/src/deposition.cpp)
+  cpp/src/deposition.cpp
+  cpp/src/contacts.cpp
+  cpp/src/frame.cpp)
 target_include_directories(granpack_core PUBLIC cpp/include)
 target_link_libraries(granpack_core PUBLIC Eigen3::Eigen)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -31,6 +33,8 @@ endif()
 
 pybind11_add_module(_core MODULE
   cpp/bindings/module.cpp
-  cpp/bindings/bind_deposition.cpp)
+  cpp/bindings/bind_deposition.cpp
+  cpp/bindings/bind_contacts.cpp
+  cpp/bindings/bind_frame.cpp)
 target_link_libraries(_core PRIVATE granpack_core)
 install(TARGETS _core DESTINATION granpack)

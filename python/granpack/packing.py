@@ -80,6 +80,12 @@ class Packing:
         return Packing(self.centers[:k], self.radii[:k], self.stop_code[:k], self.supports[:k],
                        dict(self.params, n=k), draws)
 
+    def contacts(self, rel_tol: float = 1e-9):
+        """All contacts of the finished packing (see granpack.contacts.Contacts)."""
+        from . import contacts
+
+        return contacts.find(self, rel_tol)
+
     def stop_counts(self) -> dict:
         counts = np.bincount(self.stop_code, minlength=len(STOP_REASONS))
         return {name: int(c) for name, c in zip(STOP_REASONS, counts)}

@@ -1,0 +1,38 @@
+// Thin binding of contact detection.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "granpack/contacts.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+template <class T>
+using In = py::array_t<T, py::array::c_style | py::array::forcecast>;
+
+template <class T>
+py::array_t<T> to_numpy(const std::vector<T>& v) {
+  py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::tuple find_contacts(const In<double>& centres, const In<double>& radii, double width, bool walls,
+                        double rel_tol) {
+  if (centres.size() != 2 * radii.size()) throw std::invalid_argument("centres must be (N, 2) for N radii");
+  granpack::ContactList c;
+  {
+    py::gil_scoped_release release;
+    c = granpack::find_contacts(centres.data(), radii.data(), static_cast<size_t>(radii.size()), width,
+                                walls, rel_tol);
+  }
+  return py::make_tuple(to_numpy(c.i), to_numpy(c.j), to_numpy(c.nx), to_numpy(c.ny), to_numpy(c.gap));
+}
+
+}  // namespace
+
+void bind_contacts(py::module_& m) {
+  m.def("find_contacts", &find_contacts, py::arg("centres"), py::arg("radii"), py::arg("width"),
+        py::arg("walls"), py::arg("rel_tol"), "Contacts of a packing: (i, j, nx, ny, gap).");
+}

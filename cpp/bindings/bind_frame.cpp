@@ -1,0 +1,135 @@
+// Thin binding of the frame analysis: a factor-once, solve-many Frame object.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "granpack/frame.hpp"
+
+namespace py = pybind11;
+using granpack::Frame;
+using granpack::FrameModel;
+
+namespace {
+
+template <class T>
+using In = py::array_t<T, py::array::c_style | py::array::forcecast>;
+
+template <class T>
+std::vector<T> vec(const In<T>& a) {
+  return {a.data(), a.data() + a.size()};
+}
+
+FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const In<int64_t>& i,
+                 const In<int64_t>& j, const In<double>& nx, const In<double>& ny,
+                 const In<double>& length, const In<double>& K, const In<double>& L_t,
+                 const In<uint8_t>& axial_only, bool truss, const std::string& ordering,
+                 bool scaling, int refine) {
+  FrameModel m;
+  m.n_nodes = n_nodes;
+  m.x = vec(x), m.y = vec(y), m.i = vec(i), m.j = vec(j), m.nx = vec(nx), m.ny = vec(ny);
+  m.length = vec(length), m.K = vec(K), m.L_t = vec(L_t), m.axial_only = vec(axial_only);
+  const size_t e = m.i.size();
+  if (m.x.size() != n_nodes || m.y.size() != n_nodes || m.j.size() != e || m.nx.size() != e ||
+      m.ny.size() != e || m.length.size() != e || m.K.size() != e || m.L_t.size() != e ||
+      m.axial_only.size() != e)
+    throw std::invalid_argument("frame arrays have inconsistent lengths");
+  m.truss = truss;
+  if (ordering == "amd") m.ordering = granpack::Ordering::Amd;
+  else if (ordering == "disk-amd") m.ordering = granpack::Ordering::DiskAmd;
+  else if (ordering == "nd") m.ordering = granpack::Ordering::NestedDissection;
+  else throw std::invalid_argument("ordering must be 'amd', 'disk-amd' or 'nd', got '" + ordering + "'");
+  m.scaling = scaling;
+  m.refine = refine;
+  return m;
+}
+
+py::dict reports_dict(const std::vector<granpack::SolveReport>& r) {
+  std::vector<double> a, b, c, d;
+  for (const auto& x : r) a.push_back(x.residual), b.push_back(x.backward_error),
+      c.push_back(x.residual_unrefined), d.push_back(x.backward_error_unrefined);
+  py::dict out;
+  out["residual"] = a, out["backward_error"] = b;
+  out["residual_unrefined"] = c, out["backward_error_unrefined"] = d;
+  return out;
+}
+
+}  // namespace
+
+void bind_frame(py::module_& m) {
+  m.def("hertz_mindlin", [](double G, double nu, double P, double r) {
+    const auto s = granpack::hertz_mindlin(G, nu, P, r);
+    return py::make_tuple(s.a, s.K, s.L_t);
+  });
+  m.def("prune_truss", [](size_t n, const In<double>& x, const In<double>& y, const In<int64_t>& i,
+                          const In<int64_t>& j, const In<double>& nx, const In<double>& ny) {
+    const size_t e = static_cast<size_t>(i.size());
+    std::vector<double> zeros(e, 0.0);
+    std::vector<uint8_t> ones(e, 1);
+    FrameModel fm;
+    fm.n_nodes = n, fm.x = vec(x), fm.y = vec(y), fm.i = vec(i), fm.j = vec(j);
+    fm.nx = vec(nx), fm.ny = vec(ny), fm.length = zeros, fm.K = zeros, fm.L_t = zeros;
+    fm.axial_only = ones, fm.truss = true;
+    // Members are identified by (i, j): return the removed nodes and the kept member mask.
+    FrameModel before = fm;
+    const std::vector<int64_t> gone = granpack::prune_truss(fm);
+    std::vector<uint8_t> dead(n, 0);
+    for (int64_t g : gone) dead[g] = 1;
+    std::vector<uint8_t> keep(e);
+    for (size_t k = 0; k < e; ++k) keep[k] = !dead[before.i[k]] && (before.j[k] < 0 || !dead[before.j[k]]);
+    return py::make_tuple(gone, keep);
+  });
+  py::class_<Frame>(m, "Frame")
+      .def(py::init([](size_t n, const In<double>& x, const In<double>& y, const In<int64_t>& i,
+                       const In<int64_t>& j, const In<double>& nx, const In<double>& ny,
+                       const In<double>& length, const In<double>& K, const In<double>& L_t,
+                       const In<uint8_t>& axial_only, bool truss, const std::string& ordering,
+                       bool scaling, int refine) {
+             FrameModel fm = model(n, x, y, i, j, nx, ny, length, K, L_t, axial_only, truss,
+                                   ordering, scaling, refine);
+             py::gil_scoped_release release;
+             return new Frame(std::move(fm));
+           }),
+           py::arg("n_nodes"), py::arg("x"), py::arg("y"), py::arg("i"), py::arg("j"), py::arg("nx"),
+           py::arg("ny"), py::arg("length"), py::arg("K"), py::arg("L_t"), py::arg("axial_only"),
+           py::arg("truss"), py::arg("ordering"), py::arg("scaling"), py::arg("refine"))
+      .def_property_readonly("dofs", &Frame::dofs)
+      .def_property_readonly("pivot_ratio", &Frame::pivot_ratio)
+      .def_property_readonly("worst_pivot_disk", &Frame::worst_pivot_node)
+      .def_property_readonly("factor_nonzeros", &Frame::factor_nonzeros)
+      .def_property_readonly("norm_inf", &Frame::norm_inf)
+      .def_property_readonly("timings", [](const Frame& f) {
+        py::dict d;
+        d["assemble"] = f.t_assemble, d["analyse"] = f.t_analyse, d["factorise"] = f.t_factor;
+        return d;
+      })
+      .def("solve", [](const Frame& f, const Eigen::MatrixXd& loads) {
+        std::vector<granpack::SolveReport> rep;
+        Eigen::MatrixXd u;
+        {
+          py::gil_scoped_release release;
+          u = f.solve(loads, &rep);
+        }
+        return py::make_tuple(u, reports_dict(rep));
+      }, "Displacements for each column of loads (dofs x cases).")
+      .def("forces", [](const Frame& f, const Eigen::VectorXd& u) {
+        granpack::MemberForces mf;
+        {
+          py::gil_scoped_release release;
+          mf = f.forces(u);
+        }
+        py::dict d;
+        d["N"] = mf.N, d["V"] = mf.V, d["M_i"] = mf.M_i, d["M_j"] = mf.M_j, d["reactions"] = mf.reactions;
+        return d;
+      })
+      .def("stiffness_coo", [](const Frame& f) {
+        // The assembled matrix in natural order (node-major dofs), as COO triplets.
+        const Eigen::SparseMatrix<double> K = f.stiffness();
+        std::vector<int64_t> r, c;
+        std::vector<double> v;
+        for (Eigen::Index k = 0; k < K.outerSize(); ++k)
+          for (Eigen::SparseMatrix<double>::InnerIterator it(K, k); it; ++it)
+            r.push_back(it.row()), c.push_back(it.col()), v.push_back(it.value());
+        return py::make_tuple(r, c, v);
+      });
+}

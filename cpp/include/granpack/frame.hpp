@@ -1,0 +1,89 @@
+// Frame (contact network) analysis, SPEC section 5: every contact becomes an Euler-Bernoulli
+// beam member with Hertz-Mindlin stiffness; sparse assembly, SimplicialLDLT, member forces.
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace granpack {
+
+// Hertz contact radius and the normal/tangential stiffness of a contact pressed by force P.
+struct ContactStiffness {
+  double a, K, L_t;
+};
+ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff);
+
+enum class Ordering { Amd, DiskAmd, NestedDissection };
+
+struct FrameModel {
+  // Nodes are disks 0..n_nodes-1 at (x, y). Members join node i to node j, or (j < 0) node i
+  // to a fixed support; (nx, ny) is the unit vector from i towards j / the support point.
+  size_t n_nodes = 0;
+  std::vector<double> x, y;
+  std::vector<int64_t> i, j;
+  std::vector<double> nx, ny, length, K, L_t;
+  std::vector<uint8_t> axial_only;  // truss members, or wall supports free to slide
+  bool truss = false;               // 2 DOF per node instead of 3
+  Ordering ordering = Ordering::NestedDissection;
+  bool scaling = true;  // factor D^-1/2 K D^-1/2 (D = diag K)
+  int refine = 1;       // steps of iterative refinement per solve
+  size_t members() const { return i.size(); }
+};
+
+// Member end forces of one load case, in member axes (x from i to j): N axial (tension
+// positive), V shear at end j, M_i and M_j end moments (counter-clockwise positive).
+struct MemberForces {
+  Eigen::VectorXd N, V, M_i, M_j;
+  Eigen::MatrixXd reactions;  // per member: global (Fx, Fy, M) the support exerts; 0 for disk pairs
+};
+
+struct SolveReport {
+  double residual = 0.0;        // ||K u - f||_inf / ||f||_inf
+  double backward_error = 0.0;  // ||K u - f||_inf / (||K||_inf ||u||_inf + ||f||_inf)
+  double residual_unrefined = 0.0, backward_error_unrefined = 0.0;
+};
+
+class Frame {
+ public:
+  // Checks that every node reaches a support, assembles and factors (throws std::domain_error
+  // naming the disks or the pivot if the frame is singular; see pivot_ratio()).
+  explicit Frame(FrameModel model);
+  ~Frame();
+  Frame(const Frame&) = delete;
+  Frame& operator=(const Frame&) = delete;
+
+  int dof_per_node() const { return model_.truss ? 2 : 3; }
+  Eigen::Index dofs() const;
+  // Displacements for each column of f (dofs() x cases, node-major: u, v[, theta] per node).
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports = nullptr) const;
+  MemberForces forces(const Eigen::VectorXd& u) const;
+
+  Eigen::SparseMatrix<double> stiffness() const;  // assembled matrix, natural node order
+  double pivot_ratio() const { return pivot_ratio_; }   // max K_kk / D_kk of the factored matrix
+  int64_t worst_pivot_node() const { return worst_node_; }
+  int64_t factor_nonzeros() const;
+  double norm_inf() const { return norm_inf_; }
+  // Seconds spent in: assembly, ordering + symbolic analysis, numeric factorisation.
+  double t_assemble = 0.0, t_analyse = 0.0, t_factor = 0.0;
+
+ private:
+  struct Impl;
+  FrameModel model_;
+  std::unique_ptr<Impl> impl_;
+  double pivot_ratio_ = 0.0, norm_inf_ = 0.0;
+  int64_t worst_node_ = -1;
+};
+
+// Nodes that cannot reach a support through members (union-find); empty if all can.
+std::vector<int64_t> unsupported_nodes(const FrameModel& m);
+// Truss: removes, recursively, nodes with fewer than two non-collinear members; returns the
+// removed nodes (their members are dropped from m; node numbering is kept).
+std::vector<int64_t> prune_truss(FrameModel& m);
+// Fill-reducing node orders (new position -> node): AMD on the node graph, and geometric
+// nested dissection on the node positions.
+std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how);
+
+}  // namespace granpack

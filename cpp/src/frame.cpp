@@ -1,0 +1,426 @@
+#include "granpack/frame.hpp"
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace granpack {
+
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double>;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+const char* const kMechanism =
+    "LDLT factorisation met a zero pivot: the frame is singular, likely a mechanism (a group of "
+    "disks that can move without deforming any member; usual for a truss, since a packing's "
+    "contact network is rarely triangulated: try model='frame')";
+
+std::string list_ids(const std::vector<int64_t>& ids) {
+  std::string s;
+  for (size_t k = 0; k < ids.size() && k < 20; ++k) s += (k ? ", " : "") + std::to_string(ids[k]);
+  if (ids.size() > 20) s += ", ... (" + std::to_string(ids.size()) + " in all)";
+  return s;
+}
+
+// Global stiffness blocks of one member: k11 (i,i), k12 (i,j), k22 (j,j), each dpn x dpn.
+struct MemberBlocks {
+  double k11[9], k12[9], k22[9];
+};
+
+MemberBlocks member_blocks(const FrameModel& m, size_t e) {
+  const double c = m.nx[e], s = m.ny[e], l = m.length[e], K = m.K[e];
+  const double Lt = m.axial_only[e] ? 0.0 : m.L_t[e];
+  // Local stiffness (u, v, theta at i; u, v, theta at j), EA/l = K and 12 EI/l^3 = L_t.
+  const double kl[6][6] = {
+      {K, 0, 0, -K, 0, 0},
+      {0, Lt, Lt * l / 2, 0, -Lt, Lt * l / 2},
+      {0, Lt * l / 2, Lt * l * l / 3, 0, -Lt * l / 2, Lt * l * l / 6},
+      {-K, 0, 0, K, 0, 0},
+      {0, -Lt, -Lt * l / 2, 0, Lt, -Lt * l / 2},
+      {0, Lt * l / 2, Lt * l * l / 6, 0, -Lt * l / 2, Lt * l * l / 3}};
+  const double R[3][3] = {{c, s, 0}, {-s, c, 0}, {0, 0, 1}};
+  const int d = m.truss ? 2 : 3;
+  MemberBlocks b{};
+  auto block = [&](int bi, int bj, double* out) {  // R^T kl_block R
+    for (int p = 0; p < d; ++p)
+      for (int q = 0; q < d; ++q) {
+        double v = 0.0;
+        for (int a = 0; a < 3; ++a)
+          for (int g = 0; g < 3; ++g) v += R[a][p] * kl[3 * bi + a][3 * bj + g] * R[g][q];
+        out[p * d + q] = v;
+      }
+  };
+  block(0, 0, b.k11);
+  block(0, 1, b.k12);
+  block(1, 1, b.k22);
+  return b;
+}
+
+struct Dsu {
+  std::vector<int64_t> parent;
+  explicit Dsu(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int64_t find(int64_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(int64_t a, int64_t b) { parent[find(a)] = find(b); }
+};
+
+// Node adjacency (node-node members only), CSR.
+void adjacency(const FrameModel& m, std::vector<int64_t>& start, std::vector<int64_t>& nbr) {
+  start.assign(m.n_nodes + 1, 0);
+  for (size_t e = 0; e < m.members(); ++e)
+    if (m.j[e] >= 0) ++start[m.i[e] + 1], ++start[m.j[e] + 1];
+  for (size_t k = 0; k < m.n_nodes; ++k) start[k + 1] += start[k];
+  nbr.assign(start.back(), 0);
+  std::vector<int64_t> fill(start.begin(), start.end() - 1);
+  for (size_t e = 0; e < m.members(); ++e)
+    if (m.j[e] >= 0) nbr[fill[m.i[e]]++] = m.j[e], nbr[fill[m.j[e]]++] = m.i[e];
+}
+
+// Geometric nested dissection: split at the median of the longer extent, order the two halves
+// recursively and the separator (nodes of one half with a neighbour in the other) last.
+void dissect(const FrameModel& m, const std::vector<int64_t>& start, const std::vector<int64_t>& nbr,
+             std::vector<int64_t>& nodes, std::vector<int>& side, std::vector<int64_t>& out) {
+  constexpr size_t kLeaf = 8;
+  if (nodes.size() <= kLeaf) {
+    out.insert(out.end(), nodes.begin(), nodes.end());
+    return;
+  }
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (int64_t v : nodes) {
+    x0 = std::min(x0, m.x[v]), x1 = std::max(x1, m.x[v]);
+    y0 = std::min(y0, m.y[v]), y1 = std::max(y1, m.y[v]);
+  }
+  const std::vector<double>& coord = (x1 - x0 >= y1 - y0) ? m.x : m.y;
+  const size_t half = nodes.size() / 2;
+  std::nth_element(nodes.begin(), nodes.begin() + half, nodes.end(),
+                   [&](int64_t a, int64_t b) { return coord[a] < coord[b] || (coord[a] == coord[b] && a < b); });
+  for (size_t k = 0; k < nodes.size(); ++k) side[nodes[k]] = k < half ? 1 : 2;
+  std::vector<int64_t> left, right, sep;
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    const int64_t v = nodes[k];
+    bool cut = false;
+    if (side[v] == 1)
+      for (int64_t q = start[v]; q < start[v + 1] && !cut; ++q) cut = side[nbr[q]] == 2;
+    (cut ? sep : (side[v] == 1 ? left : right)).push_back(v);
+  }
+  for (int64_t v : nodes) side[v] = 0;
+  std::vector<int64_t>().swap(nodes);
+  if (left.empty() || right.empty()) {  // degenerate split: no progress possible
+    out.insert(out.end(), left.begin(), left.end());
+    out.insert(out.end(), right.begin(), right.end());
+    out.insert(out.end(), sep.begin(), sep.end());
+    return;
+  }
+  dissect(m, start, nbr, left, side, out);
+  dissect(m, start, nbr, right, side, out);
+  out.insert(out.end(), sep.begin(), sep.end());
+}
+
+}  // namespace
+
+ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff) {
+  const double a = std::cbrt(3.0 * (1.0 - nu) * P * r_eff / (4.0 * G));
+  return {a, 2.0 * G * a / (1.0 - nu), 4.0 * G * a / (2.0 - nu)};
+}
+
+std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
+  const int64_t ground = static_cast<int64_t>(m.n_nodes);
+  Dsu dsu(m.n_nodes + 1);
+  for (size_t e = 0; e < m.members(); ++e) dsu.unite(m.i[e], m.j[e] >= 0 ? m.j[e] : ground);
+  std::vector<int64_t> bad;
+  for (size_t k = 0; k < m.n_nodes; ++k)
+    if (dsu.find(k) != dsu.find(ground)) bad.push_back(static_cast<int64_t>(k));
+  return bad;
+}
+
+std::vector<int64_t> prune_truss(FrameModel& m) {
+  const size_t n = m.n_nodes;
+  std::vector<std::vector<size_t>> at(n);
+  for (size_t e = 0; e < m.members(); ++e) {
+    at[m.i[e]].push_back(e);
+    if (m.j[e] >= 0) at[m.j[e]].push_back(e);
+  }
+  std::vector<uint8_t> dead_member(m.members(), 0), removed(n, 0);
+  auto carries = [&](size_t v) {  // two live members in different directions
+    double dx = 0, dy = 0;
+    bool have = false;
+    for (size_t e : at[v]) {
+      if (dead_member[e]) continue;
+      const double ex = m.nx[e], ey = m.ny[e];
+      if (!have) {
+        dx = ex, dy = ey, have = true;
+      } else if (std::fabs(dx * ey - dy * ex) > 1e-9) {
+        return true;
+      }
+    }
+    return false;
+  };
+  std::vector<size_t> queue(n);
+  std::iota(queue.begin(), queue.end(), 0);
+  std::vector<int64_t> gone;
+  while (!queue.empty()) {
+    const size_t v = queue.back();
+    queue.pop_back();
+    if (removed[v] || carries(v)) continue;
+    removed[v] = 1;
+    gone.push_back(static_cast<int64_t>(v));
+    for (size_t e : at[v]) {
+      if (dead_member[e]) continue;
+      dead_member[e] = 1;
+      const int64_t other = m.i[e] == static_cast<int64_t>(v) ? m.j[e] : m.i[e];
+      if (other >= 0 && !removed[other]) queue.push_back(static_cast<size_t>(other));
+    }
+  }
+  FrameModel kept = m;
+  kept.i.clear(), kept.j.clear(), kept.nx.clear(), kept.ny.clear(), kept.length.clear();
+  kept.K.clear(), kept.L_t.clear(), kept.axial_only.clear();
+  for (size_t e = 0; e < m.members(); ++e) {
+    if (dead_member[e]) continue;
+    kept.i.push_back(m.i[e]), kept.j.push_back(m.j[e]), kept.nx.push_back(m.nx[e]);
+    kept.ny.push_back(m.ny[e]), kept.length.push_back(m.length[e]), kept.K.push_back(m.K[e]);
+    kept.L_t.push_back(m.L_t[e]), kept.axial_only.push_back(m.axial_only[e]);
+  }
+  m = std::move(kept);
+  std::sort(gone.begin(), gone.end());
+  return gone;
+}
+
+std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
+  const size_t n = m.n_nodes;
+  std::vector<int64_t> order;
+  if (how == Ordering::NestedDissection) {
+    std::vector<int64_t> start, nbr, nodes(n);
+    adjacency(m, start, nbr);
+    std::iota(nodes.begin(), nodes.end(), 0);
+    std::vector<int> side(n, 0);
+    order.reserve(n);
+    dissect(m, start, nbr, nodes, side, order);
+    return order;
+  }
+  if (how == Ordering::DiskAmd) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(n + 2 * m.members());
+    for (size_t k = 0; k < n; ++k) t.emplace_back(k, k, 1.0);
+    for (size_t e = 0; e < m.members(); ++e)
+      if (m.j[e] >= 0) t.emplace_back(m.i[e], m.j[e], 1.0), t.emplace_back(m.j[e], m.i[e], 1.0);
+    SpMat A(n, n);
+    A.setFromTriplets(t.begin(), t.end());
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
+    Eigen::AMDOrdering<int>()(A, pinv);  // pinv.indices()(new) = old
+    order.assign(pinv.indices().data(), pinv.indices().data() + n);
+    return order;
+  }
+  order.resize(n);
+  std::iota(order.begin(), order.end(), 0);
+  return order;
+}
+
+struct Frame::Impl {
+  std::vector<int64_t> pos;   // node -> position in the solver's order
+  SpMat Kp;                   // stiffness in solver order (full symmetric)
+  Eigen::VectorXd scale;      // D^-1/2, or ones
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> natural;
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> amd;
+  bool use_amd = false;
+  Eigen::VectorXd solve1(const Eigen::VectorXd& b) const {
+    Eigen::VectorXd y = use_amd ? Eigen::VectorXd(amd.solve(scale.cwiseProduct(b)))
+                                : Eigen::VectorXd(natural.solve(scale.cwiseProduct(b)));
+    return scale.cwiseProduct(y);
+  }
+};
+
+Frame::~Frame() = default;
+
+Eigen::SparseMatrix<double> Frame::stiffness() const {
+  const int d = dof_per_node();
+  std::vector<Eigen::Index> natural(static_cast<size_t>(dofs()));  // solver dof -> natural dof
+  for (size_t k = 0; k < model_.n_nodes; ++k)
+    for (int p = 0; p < d; ++p) natural[impl_->pos[k] * d + p] = static_cast<Eigen::Index>(k) * d + p;
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<size_t>(impl_->Kp.nonZeros()));
+  for (Eigen::Index c = 0; c < impl_->Kp.outerSize(); ++c)
+    for (SpMat::InnerIterator it(impl_->Kp, c); it; ++it)
+      t.emplace_back(natural[it.row()], natural[it.col()], it.value());
+  SpMat K(dofs(), dofs());
+  K.setFromTriplets(t.begin(), t.end());
+  return K;
+}
+
+Eigen::Index Frame::dofs() const { return static_cast<Eigen::Index>(model_.n_nodes) * dof_per_node(); }
+
+int64_t Frame::factor_nonzeros() const {
+  return impl_->use_amd ? impl_->amd.matrixL().nestedExpression().nonZeros()
+                        : impl_->natural.matrixL().nestedExpression().nonZeros();
+}
+
+Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
+  const FrameModel& m = model_;
+  for (size_t e = 0; e < m.members(); ++e)
+    if (m.i[e] < 0 || m.i[e] >= static_cast<int64_t>(m.n_nodes) || m.j[e] >= static_cast<int64_t>(m.n_nodes))
+      throw std::invalid_argument("member " + std::to_string(e) + " joins unknown nodes");
+  const std::vector<int64_t> loose = unsupported_nodes(m);
+  if (!loose.empty())
+    throw std::domain_error("disks not connected to any support through contacts: " + list_ids(loose) +
+                            " (rattlers or a gap tolerance too small); the stiffness matrix "
+                            "would be singular");
+  const int d = dof_per_node();
+  const Eigen::Index ndof = dofs();
+  auto t0 = Clock::now();
+  impl_->use_amd = m.ordering == Ordering::Amd;
+  const std::vector<int64_t> order = order_nodes(m, m.ordering);
+  impl_->pos.assign(m.n_nodes, 0);
+  for (size_t k = 0; k < order.size(); ++k) impl_->pos[order[k]] = static_cast<int64_t>(k);
+  const double t_order = since(t0);
+  t0 = Clock::now();
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(m.members() * (m.truss ? 16 : 36) / 1 + 16);
+  for (size_t e = 0; e < m.members(); ++e) {
+    const MemberBlocks b = member_blocks(m, e);
+    const int64_t pi = impl_->pos[m.i[e]] * d;
+    for (int p = 0; p < d; ++p)
+      for (int q = 0; q < d; ++q) t.emplace_back(pi + p, pi + q, b.k11[p * d + q]);
+    if (m.j[e] < 0) continue;
+    const int64_t pj = impl_->pos[m.j[e]] * d;
+    for (int p = 0; p < d; ++p)
+      for (int q = 0; q < d; ++q) {
+        t.emplace_back(pi + p, pj + q, b.k12[p * d + q]);
+        t.emplace_back(pj + q, pi + p, b.k12[p * d + q]);
+        t.emplace_back(pj + p, pj + q, b.k22[p * d + q]);
+      }
+  }
+  SpMat& Kp = impl_->Kp;
+  Kp.resize(ndof, ndof);
+  Kp.setFromTriplets(t.begin(), t.end());
+  std::vector<Eigen::Triplet<double>>().swap(t);
+  Kp.makeCompressed();
+  Eigen::VectorXd diag = Kp.diagonal();
+  for (Eigen::Index k = 0; k < ndof; ++k)
+    if (!(diag[k] > 0.0)) {
+      const int64_t node = order[k / d];
+      throw std::domain_error("disk " + std::to_string(node) + " has no stiffness in its " +
+                              (k % d == 2 ? "rotation" : (k % d == 0 ? "x displacement" : "y displacement")) +
+                              ": the frame is singular (likely a disk held only by members in one direction)");
+    }
+  norm_inf_ = 0.0;
+  {
+    Eigen::VectorXd rows = Eigen::VectorXd::Zero(ndof);
+    for (Eigen::Index c = 0; c < Kp.outerSize(); ++c)
+      for (SpMat::InnerIterator it(Kp, c); it; ++it) rows[it.row()] += std::fabs(it.value());
+    norm_inf_ = rows.maxCoeff();
+  }
+  impl_->scale = m.scaling ? Eigen::VectorXd(diag.cwiseSqrt().cwiseInverse()) : Eigen::VectorXd::Ones(ndof);
+  SpMat Ks = m.scaling ? SpMat(impl_->scale.asDiagonal() * Kp * impl_->scale.asDiagonal()) : Kp;
+  t_assemble = since(t0);
+  t0 = Clock::now();
+  Eigen::VectorXd D;
+  Eigen::VectorXd diag_f = Ks.diagonal();  // diagonal of the factored matrix, in factor order
+  Eigen::VectorXi to_old;                  // factor position -> solver dof
+  if (impl_->use_amd) {
+    impl_->amd.analyzePattern(Ks);
+    t_analyse = t_order + since(t0);
+    t0 = Clock::now();
+    impl_->amd.factorize(Ks);
+    t_factor = since(t0);
+    if (impl_->amd.info() != Eigen::Success)
+      throw std::domain_error(kMechanism);
+    D = impl_->amd.vectorD();
+    to_old = impl_->amd.permutationPinv().indices();
+    Eigen::VectorXd tmp(ndof);
+    for (Eigen::Index k = 0; k < ndof; ++k) tmp[k] = diag_f[to_old[k]];
+    diag_f = tmp;
+  } else {
+    impl_->natural.analyzePattern(Ks);
+    t_analyse = t_order + since(t0);
+    t0 = Clock::now();
+    impl_->natural.factorize(Ks);
+    t_factor = since(t0);
+    if (impl_->natural.info() != Eigen::Success)
+      throw std::domain_error(kMechanism);
+    D = impl_->natural.vectorD();
+    to_old.setLinSpaced(ndof, 0, static_cast<int>(ndof - 1));
+  }
+  pivot_ratio_ = 0.0;
+  for (Eigen::Index k = 0; k < ndof; ++k) {
+    const int64_t node = order[to_old[k] / d];
+    if (!(D[k] > 0.0))
+      throw std::domain_error("the stiffness matrix is not positive definite (pivot " + std::to_string(D[k]) +
+                              " at disk " + std::to_string(node) + "): the frame is singular, likely a mechanism");
+    const double ratio = diag_f[k] / D[k];
+    if (ratio > pivot_ratio_) pivot_ratio_ = ratio, worst_node_ = node;
+  }
+  if (pivot_ratio_ > 1e12)
+    throw std::domain_error("the stiffness matrix is numerically singular: pivot ratio " +
+                            std::to_string(pivot_ratio_) + " at disk " + std::to_string(worst_node_) +
+                            " (likely a mechanism or a near-tangent contact chain)");
+}
+
+Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports) const {
+  const int d = dof_per_node();
+  const Eigen::Index ndof = dofs();
+  if (f.rows() != ndof) throw std::invalid_argument("load vector has the wrong length");
+  Eigen::MatrixXd u(ndof, f.cols());
+  if (reports) reports->assign(static_cast<size_t>(f.cols()), {});
+  for (Eigen::Index c = 0; c < f.cols(); ++c) {
+    Eigen::VectorXd b(ndof);
+    for (size_t k = 0; k < model_.n_nodes; ++k)
+      for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f(static_cast<Eigen::Index>(k) * d + p, c);
+    Eigen::VectorXd x = impl_->solve1(b);
+    auto measure = [&](const Eigen::VectorXd& xx, double& res, double& bwd) {
+      const double rn = (b - impl_->Kp * xx).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
+      res = bn > 0 ? rn / bn : rn;
+      const double den = norm_inf_ * xx.lpNorm<Eigen::Infinity>() + bn;
+      bwd = den > 0 ? rn / den : 0.0;
+    };
+    SolveReport rep;
+    measure(x, rep.residual_unrefined, rep.backward_error_unrefined);
+    for (int it = 0; it < model_.refine; ++it) x += impl_->solve1(b - impl_->Kp * x);
+    measure(x, rep.residual, rep.backward_error);
+    if (reports) (*reports)[static_cast<size_t>(c)] = rep;
+    for (size_t k = 0; k < model_.n_nodes; ++k)
+      for (int p = 0; p < d; ++p) u(static_cast<Eigen::Index>(k) * d + p, c) = x[impl_->pos[k] * d + p];
+  }
+  return u;
+}
+
+MemberForces Frame::forces(const Eigen::VectorXd& u) const {
+  const FrameModel& m = model_;
+  const int d = dof_per_node();
+  const Eigen::Index nm = static_cast<Eigen::Index>(m.members());
+  MemberForces out;
+  out.N.resize(nm), out.V.resize(nm), out.M_i.resize(nm), out.M_j.resize(nm);
+  out.reactions = Eigen::MatrixXd::Zero(nm, 3);
+  for (Eigen::Index e = 0; e < nm; ++e) {
+    const double c = m.nx[e], s = m.ny[e], l = m.length[e], K = m.K[e];
+    const double Lt = m.axial_only[e] ? 0.0 : m.L_t[e];
+    double g[6] = {0, 0, 0, 0, 0, 0};  // global displacements (u, v, theta) at i and j
+    for (int p = 0; p < d; ++p) g[p] = u[m.i[e] * d + p];
+    if (m.j[e] >= 0)
+      for (int p = 0; p < d; ++p) g[3 + p] = u[m.j[e] * d + p];
+    const double u1 = c * g[0] + s * g[1], v1 = -s * g[0] + c * g[1], t1 = g[2];
+    const double u2 = c * g[3] + s * g[4], v2 = -s * g[3] + c * g[4], t2 = g[5];
+    const double N = K * (u2 - u1);
+    const double V = Lt * (-(v1 - v2) - l / 2 * (t1 + t2));  // local y force at end j
+    const double Mi = Lt * (l / 2 * (v1 - v2) + l * l / 3 * t1 + l * l / 6 * t2);
+    const double Mj = Lt * (l / 2 * (v1 - v2) + l * l / 6 * t1 + l * l / 3 * t2);
+    out.N[e] = N, out.V[e] = V, out.M_i[e] = Mi, out.M_j[e] = Mj;
+    if (m.j[e] < 0) {  // the support's force on the member end, in global axes
+      out.reactions(e, 0) = c * N - s * V;
+      out.reactions(e, 1) = s * N + c * V;
+      out.reactions(e, 2) = Mj;
+    }
+  }
+  return out;
+}
+
+}  // namespace granpack

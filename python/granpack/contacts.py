@@ -1,0 +1,46 @@
+"""Contacts of a finished packing (SPEC section 4): every touching disk pair and every disk-floor
+and disk-wall contact, found in C++ with the spatial index."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core, _validate
+
+KINDS = ("disk", "floor", "left wall", "right wall")
+_KIND_OF_ID = {_core.FLOOR: 1, _core.LEFT_WALL: 2, _core.RIGHT_WALL: 3}
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """M contacts. ``i`` is a disk; ``j`` is a later disk (j > i) or FLOOR (-1), LEFT_WALL (-2),
+    RIGHT_WALL (-3); ``kind`` says which in words; ``normal`` (M, 2) is the unit vector from disk
+    i towards j (or into the floor or wall); ``gap`` is the surface gap (negative: overlap)."""
+
+    i: np.ndarray
+    j: np.ndarray
+    normal: np.ndarray
+    gap: np.ndarray
+
+    @property
+    def kind(self) -> np.ndarray:
+        code = np.zeros(self.j.size, dtype=np.int8)
+        for ident, k in _KIND_OF_ID.items():
+            code[self.j == ident] = k
+        return np.asarray(KINDS)[code]
+
+    def __len__(self) -> int:
+        return int(self.i.size)
+
+    def per_disk(self, n: int) -> np.ndarray:
+        """Number of contacts of each of n disks (boundaries included)."""
+        return np.bincount(self.i, minlength=n) + np.bincount(self.j[self.j >= 0], minlength=n)
+
+
+def find(packing, rel_tol: float = 1e-9) -> Contacts:
+    """Contacts with gap <= rel_tol * (r_i + r_j) between disks, <= rel_tol * r_i to floor/walls."""
+    rel_tol = _validate.real("rel_tol", rel_tol, lo=0)
+    i, j, nx, ny, gap = _core.find_contacts(packing.centers, packing.radii, packing.width,
+                                            packing.walls, rel_tol)
+    return Contacts(i, j, np.column_stack([nx, ny]), gap)

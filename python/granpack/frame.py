@@ -1,0 +1,250 @@
+"""Frame analysis of the contact network (SPEC section 5).
+
+Every contact becomes a beam member between disk centres (to a floor or wall contact: a member of
+length r from the centre to a fixed support at the contact point), with Hertz (normal) and
+Mindlin (tangential) stiffness for an assumed contact force P:
+
+    a = [3 (1 - nu) P R* / (4 G)]^(1/3),   K = 2 G a / (1 - nu),   L_t = 4 G a / (2 - nu)
+
+and a section that makes EA/l = K and 12 EI/l^3 = L_t (E = 2 G (1 + nu), so A = K l / E and
+I = L_t l^3 / (12 E)). The C++ core assembles the sparse symmetric stiffness (3 DOF per disk: u,
+v, rotation; 2 for a truss), factors it once with Eigen's SimplicialLDLT after a fill-reducing
+ordering, solves every load case and recovers the member end forces.
+
+Sign conventions: x right, y up, rotations and moments counter-clockwise positive. Member axes
+run from disk i towards j (or the support). ``N`` is the axial force, tension positive; ``V`` the
+shear force at end j along the member's local y; ``M_i``, ``M_j`` the end moments the nodes exert
+on the member. ``reactions`` are the forces (Fx, Fy, M) the supports exert on the packing, one
+row per support member; with the applied loads they balance (``equilibrium_error``).
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core, _validate
+from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, fig12,  # noqa: F401
+                    nodal)
+
+ORDERINGS = ("nd", "disk-amd", "amd")
+PIVOT_WARN = 1e7
+
+
+class FrameWarning(UserWarning):
+    """The factorisation succeeded but the pivots say the frame is close to singular."""
+
+
+@dataclass
+class FrameResult:
+    """Per member: i, j (j < 0: a support, see granpack.FLOOR etc.), length, R_eff, a, K, L_t, E,
+    A, I, N, V, M_i, M_j. Per disk: u ((N, 3): u, v, rotation; (N, 2) for a truss; NaN for
+    disks left out of a truss), loads ((N, 3) applied). Per support member: reactions (rows of
+    Fx, Fy[, M]) and support_member (their member indices)."""
+
+    model: str
+    i: np.ndarray
+    j: np.ndarray
+    length: np.ndarray
+    R_eff: np.ndarray
+    a: np.ndarray
+    K: np.ndarray
+    L_t: np.ndarray
+    E: np.ndarray
+    A: np.ndarray
+    I: np.ndarray
+    N: np.ndarray
+    V: np.ndarray
+    M_i: np.ndarray
+    M_j: np.ndarray
+    u: np.ndarray
+    loads: np.ndarray
+    reactions: np.ndarray
+    support_member: np.ndarray
+    residual: float
+    backward_error: float
+    equilibrium_error: float
+    residual_unrefined: float
+    backward_error_unrefined: float
+    pivot_ratio: float
+    factor_nonzeros: int
+    excluded: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    lost_load: float = 0.0
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def n_members(self) -> int:
+        return int(self.i.size)
+
+    def summary(self) -> dict:
+        return {"model": self.model, "members": self.n_members, "residual": self.residual,
+                "backward_error": self.backward_error, "equilibrium_error": self.equilibrium_error,
+                "pivot_ratio": self.pivot_ratio, "factor_nonzeros": self.factor_nonzeros,
+                "excluded": int(self.excluded.size), "max_compression": float(-self.N.min(initial=0)),
+                "max_tension": float(self.N.max(initial=0)), "timings": dict(self.timings)}
+
+
+def _check(G, nu, P, supports, model, ordering, n_contacts):
+    G = _validate.real("G", G, lo=0, lo_open=True)
+    nu = _validate.real("nu", nu, lo=-1, hi=0.5, lo_open=True)
+    P = np.asarray(P, dtype=np.float64)
+    if P.ndim == 0:
+        P = np.full(n_contacts, float(P))
+    if P.shape != (n_contacts,):
+        raise ValueError(f"P must be a number or an array of one force per contact "
+                         f"({n_contacts}), got shape {P.shape}")
+    bad = _validate.first_bad(~(P > 0) | ~np.isfinite(P))
+    if bad is not None:
+        raise ValueError(f"P must be positive and finite, got P[{bad}] = {float(P[bad])!r}")
+    if supports not in ("fixed", "slide"):
+        raise ValueError(f"supports must be 'fixed' or 'slide', got {supports!r}")
+    if model not in ("frame", "truss"):
+        raise ValueError(f"model must be 'frame' or 'truss', got {model!r}")
+    if ordering not in ORDERINGS:
+        raise ValueError(f"ordering must be one of {ORDERINGS}, got {ordering!r}")
+    return G, nu, P
+
+
+def members(packing, *, G, nu, P, rel_tol=1e-9):
+    """Member properties of every contact (a dict of arrays), before any analysis."""
+    c = packing.contacts(rel_tol)
+    G, nu, P = _check(G, nu, P, "fixed", "frame", "nd", len(c))
+    r = packing.radii
+    disk = c.j >= 0
+    ri, rj = r[c.i], r[np.where(disk, c.j, 0)]
+    r_eff = np.where(disk, ri * rj / (ri + rj), ri)  # R* = r against a wall or the floor
+    length = np.where(disk, ri + rj, ri)
+    a = np.cbrt(3 * (1 - nu) * P * r_eff / (4 * G))
+    K = 2 * G * a / (1 - nu)
+    L_t = 4 * G * a / (2 - nu)
+    E = 2 * G * (1 + nu)
+    return {"contacts": c, "i": c.i, "j": c.j, "normal": c.normal, "length": length,
+            "R_eff": r_eff, "a": a, "K": K, "L_t": L_t, "E": np.full(K.size, E),
+            "A": K * length / E, "I": L_t * length**3 / (12 * E)}
+
+
+def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="nd",
+            scaling=True, refine=1, rel_tol=1e-9) -> FrameResult:
+    """Analyse the packing's contact network under one load case (``loads=None``: self-weight;
+    a Load, a list of Loads, or an (N, 3) array). See the module docstring for conventions."""
+    return analyze_cases(packing, {"case": loads}, G=G, nu=nu, P=P, supports=supports,
+                         model=model, ordering=ordering, scaling=scaling, refine=refine,
+                         rel_tol=rel_tol)["case"]
+
+
+def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="frame",
+                  ordering="nd", scaling=True, refine=1, rel_tol=1e-9) -> dict:
+    """Several load cases on one factorisation: ``cases`` maps names to loads."""
+    if not isinstance(cases, dict) or not cases:
+        raise ValueError(f"cases must be a non-empty dict of name -> loads, got {cases!r:.80}")
+    refine = _validate.integer("refine", refine, lo=0)
+    if not isinstance(scaling, bool):
+        raise ValueError(f"scaling must be True or False, got {scaling!r}")
+    t0 = time.perf_counter()
+    contacts = packing.contacts(rel_tol)
+    t_contacts = time.perf_counter() - t0
+    G, nu, P = _check(G, nu, P, supports, model, ordering, len(contacts))
+    mem = members(packing, G=G, nu=nu, P=P, rel_tol=rel_tol)
+    f_all = {name: nodal(packing, loads) for name, loads in cases.items()}
+    truss = model == "truss"
+    i, j, n = mem["i"], mem["j"], mem["normal"]
+    axial = np.full(i.size, truss) | ((supports == "slide") & (j <= _core.LEFT_WALL))
+    nodes = np.arange(packing.n)
+    keep = np.ones(i.size, bool)
+    excluded = np.zeros(0, np.int64)
+    if truss:
+        excluded, keep = _core.prune_truss(packing.n, packing.centers[:, 0], packing.centers[:, 1],
+                                           i, j, n[:, 0], n[:, 1])
+        excluded, keep = np.asarray(excluded, np.int64), np.asarray(keep, bool)
+        nodes = np.setdiff1d(nodes, excluded)
+    if nodes.size == 0:
+        raise ValueError("no disk can carry load in this truss: every disk was left out")
+    new_id = np.full(packing.n, -1, np.int64)
+    new_id[nodes] = np.arange(nodes.size)
+    ik = new_id[i[keep]]
+    jk = np.where(j[keep] >= 0, new_id[np.where(j[keep] >= 0, j[keep], 0)], j[keep])
+    t1 = time.perf_counter()
+    try:
+        frame = _core.Frame(nodes.size, packing.centers[nodes, 0], packing.centers[nodes, 1], ik, jk,
+                            n[keep, 0], n[keep, 1], mem["length"][keep], mem["K"][keep],
+                            mem["L_t"][keep], axial[keep].astype(np.uint8), truss, ordering,
+                            scaling, refine)
+    except ValueError as e:  # std::domain_error: a singular frame; speak in original disk ids
+        raise ValueError(_renumber(str(e), nodes)) from None
+    if frame.pivot_ratio > PIVOT_WARN:
+        warnings.warn(f"frame is ill-conditioned: pivot ratio {frame.pivot_ratio:.3g} at disk "
+                      f"{int(nodes[frame.worst_pivot_disk])} (results may be inaccurate)",
+                      FrameWarning, stacklevel=2)
+    d = 2 if truss else 3
+    names = list(f_all)
+    F = np.column_stack([f_all[k][nodes, :d].reshape(-1) for k in names])
+    U, rep = frame.solve(F)
+    t_solve = time.perf_counter()
+    out = {}
+    for col, name in enumerate(names):
+        u = U[:, col]
+        force = frame.forces(u)
+        sup = np.flatnonzero(jk < 0)
+        reactions = force["reactions"][sup][:, :d]
+        u_all = np.full((packing.n, d), np.nan)
+        u_all[nodes] = u.reshape(-1, d)
+        f = f_all[name]
+        res = FrameResult(
+            model=model, i=i[keep], j=j[keep], length=mem["length"][keep], R_eff=mem["R_eff"][keep],
+            a=mem["a"][keep], K=mem["K"][keep], L_t=mem["L_t"][keep] * ~axial[keep],
+            E=mem["E"][keep], A=mem["A"][keep], I=mem["I"][keep] * ~axial[keep],
+            N=force["N"], V=force["V"], M_i=force["M_i"], M_j=force["M_j"], u=u_all, loads=f,
+            reactions=reactions, support_member=sup, residual=rep["residual"][col],
+            backward_error=rep["backward_error"][col],
+            equilibrium_error=0.0, residual_unrefined=rep["residual_unrefined"][col],
+            backward_error_unrefined=rep["backward_error_unrefined"][col],
+            pivot_ratio=frame.pivot_ratio, factor_nonzeros=frame.factor_nonzeros,
+            excluded=excluded,
+            lost_load=float(np.abs(f[excluded]).sum()) if excluded.size else 0.0,
+            timings={"contacts": t_contacts, **frame.timings,
+                     "solve": (t_solve - t1) - sum(frame.timings.values())})
+        res.equilibrium_error = equilibrium_error(packing, res)
+        out[name] = res
+    return out
+
+
+def equilibrium_error(packing, res: FrameResult) -> float:
+    """Relative imbalance of applied loads and reactions: forces and moments about the origin."""
+    keep = np.ones(packing.n, bool)
+    keep[res.excluded] = False
+    c, f = packing.centers[keep], res.loads[keep]
+    d = res.reactions.shape[1]
+    sup_i = res.i[res.support_member]
+    point = packing.centers[sup_i] + packing.radii[sup_i, None] * _support_normal(res.j[res.support_member])
+    R = res.reactions
+    fx, fy = f[:, 0].sum() + R[:, 0].sum(), f[:, 1].sum() + R[:, 1].sum()
+    m_loads = c[:, 0] * f[:, 1] - c[:, 1] * f[:, 0] + (f[:, 2] if d == 3 else 0.0)
+    m_react = point[:, 0] * R[:, 1] - point[:, 1] * R[:, 0] + (R[:, 2] if d == 3 else 0.0)
+    scale_f = np.abs(f[:, :2]).sum() + np.abs(R[:, :2]).sum()
+    scale_m = np.abs(m_loads).sum() + np.abs(m_react).sum()
+    if scale_f == 0:
+        return 0.0
+    return float(max(math.hypot(fx, fy) / scale_f,
+                     abs(m_loads.sum() + m_react.sum()) / scale_m if scale_m > 0 else 0.0))
+
+
+def _support_normal(j):
+    out = np.zeros((j.size, 2))
+    out[j == _core.FLOOR] = (0.0, -1.0)
+    out[j == _core.LEFT_WALL] = (-1.0, 0.0)
+    out[j == _core.RIGHT_WALL] = (1.0, 0.0)
+    return out
+
+
+def _renumber(message: str, nodes: np.ndarray) -> str:
+    """Frame errors name node indices; give the packing's disk ids instead."""
+    import re
+
+    def sub(m):
+        return f"{m.group(1)}{int(nodes[int(m.group(2))])}"
+
+    message = re.sub(r"(disks? )(\d+)", sub, message)
+    return re.sub(r"(, )(\d+)(?=[,) ])", sub, message) if "connected" in message else message

@@ -1,0 +1,157 @@
+"""Loads on a packing, as nodal vectors (N, 3) of (Fx, Fy, M) per disk. Sign conventions: x to
+the right, y up, moments counter-clockwise positive; gravity is -y.
+
+- ``SelfWeight(factor=1)``: W = Gs * pi * r^2 (SPEC section 1), downwards.
+- ``Surcharge(q)``: a vertical pressure q (force per unit width, positive downwards) on the top
+  surface: each disk hit first by vertical rays from above carries q times the width of rays it
+  receives (its tributary width).
+- ``SideLoad(total, side="right", upper=1/3)``: a horizontal force of the given total on the upper
+  part (the top ``upper`` fraction of the packed height) of one side, pushing into the packing;
+  shared by the disks that horizontal rays from that side hit first, by tributary height.
+- ``PointLoad(disks, fx=0, fy=0, m=0)``: forces and moments on chosen disks.
+- ``fig12(vertical=1.0, horizontal=0.5)``: the paper's Fig. 12 load case, a surcharge of total
+  ``vertical`` on the top and a horizontal push of ``horizontal`` on the upper third of the right
+  side (the paper shows the loads but gives no magnitudes: these are ours).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _validate
+
+
+def exposed(packing, side: str, lo: float, hi: float, spacing: float | None = None):
+    """Disks hit first by parallel rays from one side ("top", "left", "right"), for rays spread
+    evenly over [lo, hi] across the ray direction; returns (disk ids, tributary lengths)."""
+    c, r = packing.centers, packing.radii
+    if packing.n == 0 or hi <= lo:
+        return np.zeros(0, np.int64), np.zeros(0)
+    spacing = float(r.min()) / 4 if spacing is None else spacing
+    n_rays = max(1, int(np.ceil((hi - lo) / spacing)))
+    h = (hi - lo) / n_rays
+    across, along = (c[:, 0], c[:, 1]) if side == "top" else (c[:, 1], c[:, 0])
+    sign = -1.0 if side == "left" else 1.0  # the ray comes from +infinity along `along` (times sign)
+    k_lo = np.clip(np.ceil((across - r - lo) / h - 0.5), 0, n_rays).astype(np.int64)
+    k_hi = np.clip(np.floor((across + r - lo) / h - 0.5), -1, n_rays - 1).astype(np.int64)
+    count = np.maximum(k_hi - k_lo + 1, 0)
+    disk = np.repeat(np.arange(packing.n), count)
+    ray = np.repeat(k_lo, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
+    off = lo + (ray + 0.5) * h - across[disk]
+    reach = sign * along[disk] + np.sqrt(np.maximum(r[disk] ** 2 - off**2, 0.0))
+    order = np.lexsort((reach, ray))
+    last = np.flatnonzero(np.r_[ray[order][1:] != ray[order][:-1], True])
+    hit = disk[order][last]
+    ids, hits = np.unique(hit, return_counts=True)
+    return ids, hits * h
+
+
+class Load:
+    def nodal(self, packing) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class SelfWeight(Load):
+    factor: float = 1.0
+
+    def nodal(self, packing):
+        f = np.zeros((packing.n, 3))
+        f[:, 1] = -_validate.real("factor", self.factor) * packing.gs * np.pi * packing.radii**2
+        return f
+
+
+@dataclass(frozen=True)
+class Surcharge(Load):
+    q: float
+
+    def nodal(self, packing):
+        q = _validate.real("q", self.q)
+        lo, hi = ((0.0, packing.width) if packing.walls else
+                  (float((packing.centers[:, 0] - packing.radii).min()),
+                   float((packing.centers[:, 0] + packing.radii).max())))
+        ids, width = exposed(packing, "top", lo, hi)
+        f = np.zeros((packing.n, 3))
+        f[ids, 1] = -q * width
+        return f
+
+
+@dataclass(frozen=True)
+class SideLoad(Load):
+    total: float
+    side: str = "right"
+    upper: float = 1.0 / 3.0
+
+    def nodal(self, packing):
+        total = _validate.real("total", self.total)
+        upper = _validate.real("upper", self.upper, lo=0, hi=1, lo_open=True)
+        if self.side not in ("left", "right"):
+            raise ValueError(f"side must be 'left' or 'right', got {self.side!r}")
+        top = packing.height
+        ids, height = exposed(packing, self.side, (1 - upper) * top, top)
+        f = np.zeros((packing.n, 3))
+        if ids.size:
+            f[ids, 0] = (-1.0 if self.side == "right" else 1.0) * total * height / height.sum()
+        return f
+
+
+@dataclass(frozen=True)
+class PointLoad(Load):
+    disks: object
+    fx: object = 0.0
+    fy: object = 0.0
+    m: object = 0.0
+
+    def nodal(self, packing):
+        ids = np.atleast_1d(np.asarray(self.disks))
+        if ids.dtype.kind not in "iu" or ids.ndim != 1:
+            raise ValueError(f"disks must be integer disk ids, got {self.disks!r}")
+        bad = (ids < 0) | (ids >= packing.n)
+        if bad.any():
+            raise ValueError(f"disks: unknown disk id {int(ids[bad][0])} (the packing has "
+                             f"{packing.n} disks)")
+        f = np.zeros((packing.n, 3))
+        for col, name in enumerate(("fx", "fy", "m")):
+            v = np.broadcast_to(np.asarray(getattr(self, name), dtype=np.float64), ids.shape)
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+            np.add.at(f[:, col], ids, v)
+        return f
+
+
+def fig12(vertical: float = 1.0, horizontal: float = 0.5):
+    """The paper's Fig. 12 load case: a top surcharge of total `vertical` over the box width and
+    a horizontal push `horizontal` on the upper third of the right side (magnitudes ours)."""
+    return _Fig12(vertical, horizontal)
+
+
+@dataclass(frozen=True)
+class _Fig12(Load):
+    vertical: float
+    horizontal: float
+
+    def nodal(self, packing):
+        return (Surcharge(self.vertical / packing.width).nodal(packing)
+                + SideLoad(self.horizontal, "right", 1.0 / 3.0).nodal(packing))
+
+
+def nodal(packing, loads) -> np.ndarray:
+    """The (N, 3) nodal load of a Load, a list of Loads, or an (N, 3) array (None: self-weight)."""
+    if loads is None:
+        loads = [SelfWeight()]
+    if isinstance(loads, Load):
+        loads = [loads]
+    if isinstance(loads, (list, tuple)) and loads and all(isinstance(x, Load) for x in loads):
+        f = sum(load.nodal(packing) for load in loads)
+    else:
+        try:
+            f = np.array(loads, dtype=np.float64)
+        except (TypeError, ValueError):
+            f = None
+        if f is None or f.shape != (packing.n, 3):
+            raise ValueError("loads must be a Load, a list of Loads, None (self-weight) or an "
+                             f"(N, 3) array with N = {packing.n}, got {str(loads)[:80]}")
+    if not np.all(np.isfinite(f)):
+        raise ValueError("loads contain NaN or infinite values")
+    return f
