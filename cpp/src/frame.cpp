@@ -4,6 +4,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -23,6 +24,12 @@ const char* const kMechanism =
     "LDLT factorisation met a zero pivot: the frame is singular, likely a mechanism (a group of "
     "disks that can move without deforming any member; usual for a truss, since a packing's "
     "contact network is rarely triangulated: try model='frame')";
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 std::string list_ids(const std::vector<int64_t>& ids) {
   std::string s;
@@ -125,6 +132,19 @@ void dissect(const FrameModel& m, const std::vector<int64_t>& start, const std::
   dissect(m, start, nbr, left, side, out);
   dissect(m, start, nbr, right, side, out);
   out.insert(out.end(), sep.begin(), sep.end());
+}
+
+// b - K x accumulated in long double (a 64-bit mantissa on x86), so that refinement sees the
+// true residual of x rather than the rounding of the product.
+Eigen::VectorXd residual(const SpMat& K, const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
+  std::vector<long double> acc(b.data(), b.data() + b.size());
+  for (Eigen::Index c = 0; c < K.outerSize(); ++c) {
+    const long double xc = x[c];
+    for (SpMat::InnerIterator it(K, c); it; ++it) acc[it.row()] -= static_cast<long double>(it.value()) * xc;
+  }
+  Eigen::VectorXd r(b.size());
+  for (Eigen::Index k = 0; k < b.size(); ++k) r[k] = static_cast<double>(acc[k]);
+  return r;
 }
 
 }  // namespace
@@ -354,14 +374,14 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   for (Eigen::Index k = 0; k < ndof; ++k) {
     const int64_t node = order[to_old[k] / d];
     if (!(D[k] > 0.0))
-      throw std::domain_error("the stiffness matrix is not positive definite (pivot " + std::to_string(D[k]) +
+      throw std::domain_error("the stiffness matrix is not positive definite (pivot " + fmt(D[k]) +
                               " at disk " + std::to_string(node) + "): the frame is singular, likely a mechanism");
     const double ratio = diag_f[k] / D[k];
     if (ratio > pivot_ratio_) pivot_ratio_ = ratio, worst_node_ = node;
   }
   if (pivot_ratio_ > 1e12)
     throw std::domain_error("the stiffness matrix is numerically singular: pivot ratio " +
-                            std::to_string(pivot_ratio_) + " at disk " + std::to_string(worst_node_) +
+                            fmt(pivot_ratio_) + " at disk " + std::to_string(worst_node_) +
                             " (likely a mechanism or a near-tangent contact chain)");
 }
 
@@ -377,14 +397,14 @@ Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>*
       for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f(static_cast<Eigen::Index>(k) * d + p, c);
     Eigen::VectorXd x = impl_->solve1(b);
     auto measure = [&](const Eigen::VectorXd& xx, double& res, double& bwd) {
-      const double rn = (b - impl_->Kp * xx).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
+      const double rn = residual(impl_->Kp, xx, b).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
       res = bn > 0 ? rn / bn : rn;
       const double den = norm_inf_ * xx.lpNorm<Eigen::Infinity>() + bn;
       bwd = den > 0 ? rn / den : 0.0;
     };
     SolveReport rep;
     measure(x, rep.residual_unrefined, rep.backward_error_unrefined);
-    for (int it = 0; it < model_.refine; ++it) x += impl_->solve1(b - impl_->Kp * x);
+    for (int it = 0; it < model_.refine; ++it) x += impl_->solve1(residual(impl_->Kp, x, b));
     measure(x, rep.residual, rep.backward_error);
     if (reports) (*reports)[static_cast<size_t>(c)] = rep;
     for (size_t k = 0; k < model_.n_nodes; ++k)

@@ -90,6 +90,10 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", r
         Kg[np.ix_(flat, flat)] += ke[: len(flat), : len(flat)]
     f_all = nodal(packing, loads)
     f = f_all[nodes, :d].reshape(-1)
+    # numpy.linalg.solve does not notice a numerically singular matrix: check the scaled one
+    dscale = 1 / np.sqrt(np.abs(np.diag(Kg)))
+    if np.linalg.cond(dscale[:, None] * Kg * dscale[None, :]) > 1e12:
+        raise np.linalg.LinAlgError("singular stiffness matrix (a mechanism)")
     u = np.linalg.solve(Kg, f)
     N, V, Mi, Mj, reactions, sup = [], [], [], [], [], []
     for k, m in enumerate(members):
