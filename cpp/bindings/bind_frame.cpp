@@ -122,6 +122,16 @@ void bind_frame(py::module_& m) {
         d["N"] = mf.N, d["V"] = mf.V, d["M_i"] = mf.M_i, d["M_j"] = mf.M_j, d["reactions"] = mf.reactions;
         return d;
       })
+      .def("solve_cg", [](const Frame& f, const Eigen::VectorXd& loads, double tol, int max_iter,
+                          bool ichol) {
+        Frame::Iterative it;
+        {
+          py::gil_scoped_release release;
+          it = f.solve_cg(loads, tol, max_iter, ichol);
+        }
+        return py::make_tuple(it.u, it.iterations, it.reported_error);
+      }, py::arg("loads"), py::arg("tol"), py::arg("max_iter"), py::arg("incomplete_cholesky"),
+         "Preconditioned CG on the same matrix (for comparison): (u, iterations, reported error).")
       .def("stiffness_coo", [](const Frame& f) {
         // The assembled matrix in natural order (node-major dofs), as COO triplets.
         const Eigen::SparseMatrix<double> K = f.stiffness();

@@ -1,5 +1,6 @@
 #include "granpack/frame.hpp"
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -411,6 +412,35 @@ Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>*
       for (int p = 0; p < d; ++p) u(static_cast<Eigen::Index>(k) * d + p, c) = x[impl_->pos[k] * d + p];
   }
   return u;
+}
+
+Frame::Iterative Frame::solve_cg(const Eigen::VectorXd& f, double tol, int max_iter,
+                                 bool incomplete_cholesky) const {
+  const int d = dof_per_node();
+  Eigen::VectorXd b(dofs());
+  for (size_t k = 0; k < model_.n_nodes; ++k)
+    for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f[static_cast<Eigen::Index>(k) * d + p];
+  Eigen::VectorXd x;
+  Iterative out;
+  auto run = [&](auto& cg) {
+    cg.setTolerance(tol);
+    cg.setMaxIterations(max_iter);
+    cg.compute(impl_->Kp);
+    x = cg.solve(b);
+    out.iterations = static_cast<int>(cg.iterations());
+    out.reported_error = cg.error();
+  };
+  if (incomplete_cholesky) {
+    Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> cg;
+    run(cg);
+  } else {
+    Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+    run(cg);
+  }
+  out.u.resize(dofs());
+  for (size_t k = 0; k < model_.n_nodes; ++k)
+    for (int p = 0; p < d; ++p) out.u[static_cast<Eigen::Index>(k) * d + p] = x[impl_->pos[k] * d + p];
+  return out;
 }
 
 MemberForces Frame::forces(const Eigen::VectorXd& u) const {

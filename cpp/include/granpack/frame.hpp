@@ -27,8 +27,8 @@ struct FrameModel {
   std::vector<double> nx, ny, length, K, L_t;
   std::vector<uint8_t> axial_only;  // truss members, or wall supports free to slide
   bool truss = false;               // 2 DOF per node instead of 3
-  Ordering ordering = Ordering::NestedDissection;
-  bool scaling = true;  // factor D^-1/2 K D^-1/2 (D = diag K)
+  Ordering ordering = Ordering::DiskAmd;
+  bool scaling = false;  // factor D^-1/2 K D^-1/2 (D = diag K): measured, no gain here
   int refine = 1;       // steps of iterative refinement per solve
   size_t members() const { return i.size(); }
 };
@@ -60,6 +60,15 @@ class Frame {
   // Displacements for each column of f (dofs() x cases, node-major: u, v[, theta] per node).
   Eigen::MatrixXd solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports = nullptr) const;
   MemberForces forces(const Eigen::VectorXd& u) const;
+  // For comparison only: Eigen's preconditioned conjugate gradient on the same matrix
+  // (Jacobi, or incomplete Cholesky). Its reported error is its own estimate; recompute the
+  // true residual before believing it.
+  struct Iterative {
+    Eigen::VectorXd u;
+    int iterations;
+    double reported_error;
+  };
+  Iterative solve_cg(const Eigen::VectorXd& f, double tol, int max_iter, bool incomplete_cholesky) const;
 
   Eigen::SparseMatrix<double> stiffness() const;  // assembled matrix, natural node order
   double pivot_ratio() const { return pivot_ratio_; }   // max K_kk / D_kk of the factored matrix
