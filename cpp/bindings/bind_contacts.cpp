@@ -2,21 +2,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "arrays.hpp"
 #include "granpack/contacts.hpp"
 
 namespace py = pybind11;
+using namespace granpack_bind;
 
 namespace {
-
-template <class T>
-using In = py::array_t<T, py::array::c_style | py::array::forcecast>;
-
-template <class T>
-py::array_t<T> to_numpy(const std::vector<T>& v) {
-  py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
 
 py::tuple find_contacts(const In<double>& centres, const In<double>& radii, double width, bool walls,
                         double rel_tol) {

@@ -3,27 +3,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "arrays.hpp"
 #include "granpack/deposition.hpp"
 
 namespace py = pybind11;
+using namespace granpack_bind;
 
 namespace {
-
-template <class T>
-using In = py::array_t<T, py::array::c_style | py::array::forcecast>;
-
-template <class T>
-std::vector<T> copy_of(const In<T>& a) {
-  return {a.data(), a.data() + a.size()};
-}
-
-// A NumPy array that owns a moved-in std::vector.
-template <class T>
-py::array_t<T> adopt(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
-  auto* owned = new std::vector<T>(std::move(v));
-  py::capsule free_it(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
-  return py::array_t<T>(shape, owned->data(), free_it);
-}
 
 py::tuple deposit(const In<double>& radii, const In<double>& x_drop, double width, double theta,
                   double cohesion, double gs, bool walls, const In<double>& onto_radii,
@@ -32,10 +18,10 @@ py::tuple deposit(const In<double>& radii, const In<double>& x_drop, double widt
   if (radii.size() != x_drop.size())
     throw std::invalid_argument("radii and x_drop must have the same length");
   granpack::PackingArrays onto;
-  onto.radii = copy_of(onto_radii);
-  onto.centres = copy_of(onto_centers);
-  onto.stop = copy_of(onto_stop);
-  onto.supports = copy_of(onto_supports);
+  onto.radii = to_vector(onto_radii);
+  onto.centres = to_vector(onto_centers);
+  onto.stop = to_vector(onto_stop);
+  onto.supports = to_vector(onto_supports);
   const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
   bool interrupted = false;
   auto hook = [&](size_t done) {

@@ -4,21 +4,15 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
 #include "granpack/frame.hpp"
 
 namespace py = pybind11;
+using namespace granpack_bind;
 using granpack::Frame;
 using granpack::FrameModel;
 
 namespace {
-
-template <class T>
-using In = py::array_t<T, py::array::c_style | py::array::forcecast>;
-
-template <class T>
-std::vector<T> vec(const In<T>& a) {
-  return {a.data(), a.data() + a.size()};
-}
 
 FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const In<int64_t>& i,
                  const In<int64_t>& j, const In<double>& nx, const In<double>& ny,
@@ -27,8 +21,8 @@ FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const
                  bool scaling, int refine) {
   FrameModel m;
   m.n_nodes = n_nodes;
-  m.x = vec(x), m.y = vec(y), m.i = vec(i), m.j = vec(j), m.nx = vec(nx), m.ny = vec(ny);
-  m.length = vec(length), m.K = vec(K), m.L_t = vec(L_t), m.axial_only = vec(axial_only);
+  m.x = to_vector(x), m.y = to_vector(y), m.i = to_vector(i), m.j = to_vector(j), m.nx = to_vector(nx), m.ny = to_vector(ny);
+  m.length = to_vector(length), m.K = to_vector(K), m.L_t = to_vector(L_t), m.axial_only = to_vector(axial_only);
   const size_t e = m.i.size();
   if (m.x.size() != n_nodes || m.y.size() != n_nodes || m.j.size() != e || m.nx.size() != e ||
       m.ny.size() != e || m.length.size() != e || m.K.size() != e || m.L_t.size() != e ||
@@ -67,8 +61,8 @@ void bind_frame(py::module_& m) {
     std::vector<double> zeros(e, 0.0);
     std::vector<uint8_t> ones(e, 1);
     FrameModel fm;
-    fm.n_nodes = n, fm.x = vec(x), fm.y = vec(y), fm.i = vec(i), fm.j = vec(j);
-    fm.nx = vec(nx), fm.ny = vec(ny), fm.length = zeros, fm.K = zeros, fm.L_t = zeros;
+    fm.n_nodes = n, fm.x = to_vector(x), fm.y = to_vector(y), fm.i = to_vector(i), fm.j = to_vector(j);
+    fm.nx = to_vector(nx), fm.ny = to_vector(ny), fm.length = zeros, fm.K = zeros, fm.L_t = zeros;
     fm.axial_only = ones, fm.truss = true;
     // Members are identified by (i, j): return the removed nodes and the kept member mask.
     FrameModel before = fm;

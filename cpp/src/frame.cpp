@@ -345,32 +345,23 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   t_assemble = since(t0);
   t0 = Clock::now();
   Eigen::VectorXd D;
-  Eigen::VectorXd diag_f = Ks.diagonal();  // diagonal of the factored matrix, in factor order
-  Eigen::VectorXi to_old;                  // factor position -> solver dof
-  if (impl_->use_amd) {
-    impl_->amd.analyzePattern(Ks);
+  Eigen::VectorXd diag_f(ndof);  // diagonal of the factored (permuted) matrix
+  Eigen::VectorXi to_old;        // factor position -> solver dof
+  auto factor = [&](auto& solver) {
+    solver.analyzePattern(Ks);
     t_analyse = t_order + since(t0);
     t0 = Clock::now();
-    impl_->amd.factorize(Ks);
+    solver.factorize(Ks);
     t_factor = since(t0);
-    if (impl_->amd.info() != Eigen::Success)
-      throw std::domain_error(kMechanism);
-    D = impl_->amd.vectorD();
-    to_old = impl_->amd.permutationPinv().indices();
-    Eigen::VectorXd tmp(ndof);
-    for (Eigen::Index k = 0; k < ndof; ++k) tmp[k] = diag_f[to_old[k]];
-    diag_f = tmp;
-  } else {
-    impl_->natural.analyzePattern(Ks);
-    t_analyse = t_order + since(t0);
-    t0 = Clock::now();
-    impl_->natural.factorize(Ks);
-    t_factor = since(t0);
-    if (impl_->natural.info() != Eigen::Success)
-      throw std::domain_error(kMechanism);
-    D = impl_->natural.vectorD();
-    to_old.setLinSpaced(ndof, 0, static_cast<int>(ndof - 1));
-  }
+    if (solver.info() != Eigen::Success) throw std::domain_error(kMechanism);
+    D = solver.vectorD();
+    if (solver.permutationPinv().size() == ndof) to_old = solver.permutationPinv().indices();
+    else to_old.setLinSpaced(ndof, 0, static_cast<int>(ndof - 1));  // NaturalOrdering: none
+    const Eigen::VectorXd kd = Ks.diagonal();
+    for (Eigen::Index k = 0; k < ndof; ++k) diag_f[k] = kd[to_old[k]];
+  };
+  if (impl_->use_amd) factor(impl_->amd);
+  else factor(impl_->natural);
   pivot_ratio_ = 0.0;
   for (Eigen::Index k = 0; k < ndof; ++k) {
     const int64_t node = order[to_old[k] / d];

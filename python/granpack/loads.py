@@ -20,30 +20,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _validate
+from ._rays import first_hits
 
 
 def exposed(packing, side: str, lo: float, hi: float, spacing: float | None = None):
     """Disks hit first by parallel rays from one side ("top", "left", "right"), for rays spread
     evenly over [lo, hi] across the ray direction; returns (disk ids, tributary lengths)."""
-    c, r = packing.centers, packing.radii
     if packing.n == 0 or hi <= lo:
         return np.zeros(0, np.int64), np.zeros(0)
-    spacing = float(r.min()) / 4 if spacing is None else spacing
-    n_rays = max(1, int(np.ceil((hi - lo) / spacing)))
-    h = (hi - lo) / n_rays
-    across, along = (c[:, 0], c[:, 1]) if side == "top" else (c[:, 1], c[:, 0])
-    sign = -1.0 if side == "left" else 1.0  # the ray comes from +infinity along `along` (times sign)
-    k_lo = np.clip(np.ceil((across - r - lo) / h - 0.5), 0, n_rays).astype(np.int64)
-    k_hi = np.clip(np.floor((across + r - lo) / h - 0.5), -1, n_rays - 1).astype(np.int64)
-    count = np.maximum(k_hi - k_lo + 1, 0)
-    disk = np.repeat(np.arange(packing.n), count)
-    ray = np.repeat(k_lo, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
-    off = lo + (ray + 0.5) * h - across[disk]
-    reach = sign * along[disk] + np.sqrt(np.maximum(r[disk] ** 2 - off**2, 0.0))
-    order = np.lexsort((reach, ray))
-    last = np.flatnonzero(np.r_[ray[order][1:] != ray[order][:-1], True])
-    hit = disk[order][last]
-    ids, hits = np.unique(hit, return_counts=True)
+    spacing = float(packing.radii.min()) / 4 if spacing is None else spacing
+    pos, hit, _ = first_hits(packing.centers, packing.radii, side, lo, hi, spacing)
+    h = (hi - lo) / pos.size
+    ids, hits = np.unique(hit[hit >= 0], return_counts=True)
     return ids, hits * h
 
 
