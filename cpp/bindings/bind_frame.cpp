@@ -32,7 +32,8 @@ FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const
   if (ordering == "amd") m.ordering = granpack::Ordering::Amd;
   else if (ordering == "disk-amd") m.ordering = granpack::Ordering::DiskAmd;
   else if (ordering == "nd") m.ordering = granpack::Ordering::NestedDissection;
-  else throw std::invalid_argument("ordering must be 'amd', 'disk-amd' or 'nd', got '" + ordering + "'");
+  else if (ordering == "auto") m.ordering = granpack::Ordering::Auto;
+  else throw std::invalid_argument("ordering must be 'auto', 'disk-amd', 'nd' or 'amd', got '" + ordering + "'");
   m.scaling = scaling;
   m.refine = refine;
   return m;

@@ -95,13 +95,37 @@ void adjacency(const FrameModel& m, std::vector<int64_t>& start, std::vector<int
     if (m.j[e] >= 0) nbr[fill[m.i[e]]++] = m.j[e], nbr[fill[m.j[e]]++] = m.i[e];
 }
 
+// Appends `nodes` in the order AMD gives their induced subgraph (side[] is scratch, left 0).
+void amd_subset(const std::vector<int64_t>& start, const std::vector<int64_t>& nbr,
+                const std::vector<int64_t>& nodes, std::vector<int>& side, std::vector<int64_t>& out) {
+  const int64_t n = static_cast<int64_t>(nodes.size());
+  if (n <= 2) {
+    out.insert(out.end(), nodes.begin(), nodes.end());
+    return;
+  }
+  // side[] holds the local index + 1 of the subset's nodes meanwhile
+  for (int64_t k = 0; k < n; ++k) side[nodes[k]] = static_cast<int>(k + 1);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int64_t k = 0; k < n; ++k) {
+    t.emplace_back(k, k, 1.0);
+    for (int64_t q = start[nodes[k]]; q < start[nodes[k] + 1]; ++q)
+      if (side[nbr[q]] > 0) t.emplace_back(k, side[nbr[q]] - 1, 1.0);
+  }
+  for (int64_t k = 0; k < n; ++k) side[nodes[k]] = 0;
+  SpMat A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
+  Eigen::AMDOrdering<int>()(A, pinv);
+  for (int64_t k = 0; k < n; ++k) out.push_back(nodes[pinv.indices()(k)]);
+}
+
 // Geometric nested dissection: split at the median of the longer extent, order the two halves
 // recursively and the separator (nodes of one half with a neighbour in the other) last.
 void dissect(const FrameModel& m, const std::vector<int64_t>& start, const std::vector<int64_t>& nbr,
              std::vector<int64_t>& nodes, std::vector<int>& side, std::vector<int64_t>& out) {
-  constexpr size_t kLeaf = 8;
+  constexpr size_t kLeaf = 64;  // below this, AMD on the induced subgraph (measured best)
   if (nodes.size() <= kLeaf) {
-    out.insert(out.end(), nodes.begin(), nodes.end());
+    amd_subset(start, nbr, nodes, side, out);
     return;
   }
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
@@ -114,13 +138,23 @@ void dissect(const FrameModel& m, const std::vector<int64_t>& start, const std::
   std::nth_element(nodes.begin(), nodes.begin() + half, nodes.end(),
                    [&](int64_t a, int64_t b) { return coord[a] < coord[b] || (coord[a] == coord[b] && a < b); });
   for (size_t k = 0; k < nodes.size(); ++k) side[nodes[k]] = k < half ? 1 : 2;
-  std::vector<int64_t> left, right, sep;
+  // The separator: the nodes of one half that touch the other half (the smaller such set).
+  std::vector<int64_t> left, right, sep, cut_l, cut_r;
+  std::vector<int64_t> in_l, in_r;
   for (size_t k = 0; k < nodes.size(); ++k) {
     const int64_t v = nodes[k];
     bool cut = false;
-    if (side[v] == 1)
-      for (int64_t q = start[v]; q < start[v + 1] && !cut; ++q) cut = side[nbr[q]] == 2;
-    (cut ? sep : (side[v] == 1 ? left : right)).push_back(v);
+    for (int64_t q = start[v]; q < start[v + 1] && !cut; ++q) cut = side[nbr[q]] == 3 - side[v];
+    if (side[v] == 1) (cut ? cut_l : in_l).push_back(v);
+    else (cut ? cut_r : in_r).push_back(v);
+  }
+  const bool sep_left = cut_l.size() <= cut_r.size();
+  if (sep_left) {
+    left = std::move(in_l), sep = std::move(cut_l), right = std::move(in_r);
+    right.insert(right.end(), cut_r.begin(), cut_r.end());
+  } else {
+    left = std::move(in_l), sep = std::move(cut_r), right = std::move(in_r);
+    left.insert(left.end(), cut_l.begin(), cut_l.end());
   }
   for (int64_t v : nodes) side[v] = 0;
   std::vector<int64_t>().swap(nodes);
@@ -217,9 +251,38 @@ std::vector<int64_t> prune_truss(FrameModel& m) {
   return gone;
 }
 
+namespace {
+
+// Exposes the column counts that SimplicialLDLT's symbolic analysis computes.
+struct FillProbe : Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> {
+  int64_t fill() const { return m_nonZerosPerCol.cast<int64_t>().sum(); }
+};
+
+// nnz of the node-level factor of the node graph in the given order (symbolic only).
+int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
+  const size_t n = m.n_nodes;
+  std::vector<int64_t> pos(n);
+  for (size_t k = 0; k < n; ++k) pos[order[k]] = static_cast<int64_t>(k);
+  std::vector<Eigen::Triplet<double>> t;
+  for (size_t k = 0; k < n; ++k) t.emplace_back(k, k, 1.0);
+  for (size_t e = 0; e < m.members(); ++e)
+    if (m.j[e] >= 0) t.emplace_back(pos[m.i[e]], pos[m.j[e]], 1.0), t.emplace_back(pos[m.j[e]], pos[m.i[e]], 1.0);
+  SpMat A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  FillProbe probe;
+  probe.analyzePattern(A);
+  return probe.fill();
+}
+
+}  // namespace
+
 std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
   const size_t n = m.n_nodes;
   std::vector<int64_t> order;
+  if (how == Ordering::Auto) {  // the less fill of the two, predicted on the node graph
+    std::vector<int64_t> a = order_nodes(m, Ordering::DiskAmd), b = order_nodes(m, Ordering::NestedDissection);
+    return node_fill(m, a) <= node_fill(m, b) ? a : b;
+  }
   if (how == Ordering::NestedDissection) {
     std::vector<int64_t> start, nbr, nodes(n);
     adjacency(m, start, nbr);

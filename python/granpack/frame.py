@@ -30,7 +30,7 @@ from . import _core, _validate
 from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, fig12,  # noqa: F401
                     nodal)
 
-ORDERINGS = ("disk-amd", "amd", "nd")
+ORDERINGS = ("auto", "disk-amd", "nd", "amd")
 PIVOT_WARN = 1e7
 
 
@@ -126,7 +126,7 @@ def members(packing, *, G, nu, P, rel_tol=1e-9):
             "A": K * length / E, "I": L_t * length**3 / (12 * E)}
 
 
-def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="disk-amd",
+def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="auto",
             scaling=False, refine=1, rel_tol=1e-9) -> FrameResult:
     """Analyse the packing's contact network under one load case (``loads=None``: self-weight;
     a Load, a list of Loads, or an (N, 3) array). See the module docstring for conventions.
@@ -135,9 +135,11 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     only the normal force; the floor stays fixed). ``model``: "frame" (3 DOF per disk) or "truss"
     (axial members only, 2 DOF; disks without two non-collinear members are left out,
     recursively, and reported in ``excluded``). ``ordering``: the fill-reducing order given to
-    SimplicialLDLT: "disk-amd" (AMD on the disk graph, a disk's DOFs kept together; the fastest
-    measured), "amd" (Eigen's AMD on the DOF graph) or "nd" (geometric nested dissection on the
-    disk centres). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
+    SimplicialLDLT: "disk-amd" (AMD on the disk graph, a disk's DOFs kept together), "nd"
+    (geometric nested dissection on the disk centres, AMD inside small subdomains), "auto" (the
+    default: whichever of the two a symbolic analysis of the disk graph says fills less --
+    disk-amd on tree-like frictional packings, nd on dense frictionless ones) or "amd" (Eigen's
+    AMD on the DOF graph). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
     default: measured, it does not improve the residual here); ``refine`` steps of iterative
     refinement with long-double residuals (one by default: measured, it lowers the backward
     error up to tenfold on the stiff cases; a second step adds nothing). ``rel_tol``: the contact gap tolerance.
@@ -150,7 +152,7 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
 
 
 def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="frame",
-                  ordering="disk-amd", scaling=False, refine=1, rel_tol=1e-9) -> dict:
+                  ordering="auto", scaling=False, refine=1, rel_tol=1e-9) -> dict:
     """Several load cases on one factorisation: ``cases`` maps names to loads."""
     if not isinstance(cases, dict) or not cases:
         raise ValueError(f"cases must be a non-empty dict of name -> loads, got {cases!r:.80}")

@@ -16,7 +16,9 @@ struct ContactStiffness {
 };
 ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff);
 
-enum class Ordering { Amd, DiskAmd, NestedDissection };
+// Auto: disk-graph AMD or nested dissection, whichever the symbolic analysis of the disk graph
+// says fills less.
+enum class Ordering { Amd, DiskAmd, NestedDissection, Auto };
 
 struct FrameModel {
   // Nodes are disks 0..n_nodes-1 at (x, y). Members join node i to node j, or (j < 0) node i
@@ -27,7 +29,7 @@ struct FrameModel {
   std::vector<double> nx, ny, length, K, L_t;
   std::vector<uint8_t> axial_only;  // truss members, or wall supports free to slide
   bool truss = false;               // 2 DOF per node instead of 3
-  Ordering ordering = Ordering::DiskAmd;
+  Ordering ordering = Ordering::Auto;
   bool scaling = false;  // factor D^-1/2 K D^-1/2 (D = diag K): measured, no gain here
   int refine = 1;       // steps of iterative refinement per solve
   size_t members() const { return i.size(); }
@@ -91,8 +93,8 @@ std::vector<int64_t> unsupported_nodes(const FrameModel& m);
 // Truss: removes, recursively, nodes with fewer than two non-collinear members; returns the
 // removed nodes (their members are dropped from m; node numbering is kept).
 std::vector<int64_t> prune_truss(FrameModel& m);
-// Fill-reducing node orders (new position -> node): AMD on the node graph, and geometric
-// nested dissection on the node positions.
+// Fill-reducing node orders (new position -> node): AMD on the node graph, geometric nested
+// dissection on the node positions (AMD inside subdomains of under 64 nodes), or the better.
 std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how);
 
 }  // namespace granpack
