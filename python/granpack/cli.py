@@ -1,49 +1,22 @@
 """The ``granpack`` command line.
 
     granpack run [SCENE.toml] [--out DIR]
+    granpack reproduce [--seeds K] [--out DIR]
 
-runs a scene (default: the paper's Fig. 9(a)) and writes packing.csv, packing.npz,
-summary.json and packing.png into DIR (default ./granpack-out). Every file is written to a
+`run` runs a scene (default: the paper's Fig. 9(a)) and writes what its stages ask for into DIR
+(default ./granpack-out): packing.csv, packing.npz, summary.json and figures, and measure.json,
+members.csv, frame.json when the scene measures or analyses. `reproduce` reruns the paper's
+experiments and writes DIR/report.md (default ./granpack-reproduce). Every file is written to a
 temporary name and renamed, so an interrupted run leaves no half-written file.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-import time
 from pathlib import Path
 
 from . import __version__, scene as scenes
-from .packing import atomic_path, pack
-
-
-def run(scene: scenes.Scene, out: Path, *, quiet: bool = False) -> dict:
-    """Build the scene's packing and write its files into ``out``; returns the summary."""
-    out = Path(out)
-    n = scene.pack["n"]
-    show = not quiet and sys.stderr.isatty() and isinstance(n, int) and n >= 200_000
-    progress = (lambda k: print(f"\rplaced {k:,}/{n:,} disks", end="", file=sys.stderr)) if show else None
-    t0 = time.perf_counter()
-    packing = pack(**scene.pack, progress=progress)
-    elapsed = time.perf_counter() - t0
-    if show:
-        print(file=sys.stderr)
-    summary = {"scene": scene.name, "title": scene.title, "source": scene.source,
-               **packing.summary(), "run_time_s": elapsed, "granpack": __version__}
-    out.mkdir(parents=True, exist_ok=True)
-    packing.save(out / "packing.csv")
-    packing.save(out / "packing.npz")
-    with atomic_path(out / "summary.json") as tmp, open(tmp, "w") as fh:
-        json.dump(summary, fh, indent=2)
-    from . import plot  # matplotlib only now, when drawing
-
-    plot.save(plot.packing_figure(packing, title=scene.title), out / "packing.png")
-    if not quiet:
-        counts = ", ".join(f"{k} {v}" for k, v in summary["stop_counts"].items())
-        print(f"{scene.name}: {packing.n} disks in {elapsed * 1e3:.1f} ms, height "
-              f"{packing.height:.4g} ({counts}) -> {out}/")
-    return summary
+from .runner import run
 
 
 def main(argv=None) -> int:
@@ -54,8 +27,19 @@ def main(argv=None) -> int:
     p_run.add_argument("scene", nargs="?", help="scene TOML file (default: Fig. 9(a) of the paper)")
     p_run.add_argument("--out", default="granpack-out", help="output folder (default: %(default)s)")
     p_run.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p_rep = sub.add_parser("reproduce", help="rerun the paper's experiments and write a report")
+    p_rep.add_argument("--seeds", type=int, default=50, help="seeds per Table 1 entry (default: %(default)s)")
+    p_rep.add_argument("--out", default="granpack-reproduce", help="output folder (default: %(default)s)")
+    p_rep.add_argument("--quiet", action="store_true", help="print nothing on success")
     args = parser.parse_args(argv)
     try:
+        if args.command == "reproduce":
+            from .reproduce import reproduce
+
+            path = reproduce(Path(args.out), seeds=args.seeds, quiet=args.quiet)
+            if not args.quiet:
+                print(f"wrote {path}")
+            return 0
         sc = scenes.load(args.scene) if args.scene else scenes.default()
         run(sc, Path(args.out), quiet=args.quiet)
     except ValueError as e:

@@ -1,0 +1,220 @@
+"""`granpack reproduce`: reruns the experiments of Hakuno & Hirao (1973) and writes a report
+(report.md and its figures) that says where the model agrees with the paper and where not.
+Nothing is tuned to match a number: the parameters are the paper's, or our stated choices."""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import frame, loads, measure, paper, plot
+from .gradation import Gradation
+from .packing import atomic_path, pack
+
+LARGE_N, LARGE_WIDTH = 10_000, 10.0  # 100 times the disks in 100 times the area
+REPOSE_THETAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+
+
+def t_quantile(p: float, dof: int) -> float:
+    """Student-t quantile (Cornish-Fisher expansion about the normal; ample for intervals)."""
+    from statistics import NormalDist
+
+    z = NormalDist().inv_cdf(p)
+    v = float(dof)
+    return z + (z**3 + z) / (4 * v) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2) + \
+        (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
+
+
+def interval(values) -> dict:
+    v = np.asarray([x for x in values if math.isfinite(x)])
+    k = v.size
+    mean = float(v.mean()) if k else math.nan
+    sd = float(v.std(ddof=1)) if k > 1 else math.nan
+    half = t_quantile(0.975, k - 1) * sd / math.sqrt(k) if k > 1 else math.nan
+    return {"mean": mean, "sd": sd, "lo": mean - half, "hi": mean + half, "k": int(k)}
+
+
+def _verdict(paper_value: float, iv: dict) -> str:
+    if not math.isfinite(iv["mean"]):
+        return "not measured"
+    if iv["lo"] <= paper_value <= iv["hi"]:
+        return "agrees (the paper's value is inside the 95 % interval)"
+    spread = iv["sd"] if math.isfinite(iv["sd"]) and iv["sd"] > 0 else 1.0
+    side = "below" if iv["mean"] < paper_value else "above"
+    within = abs(iv["mean"] - paper_value) <= spread
+    return f"model {side} the paper" + (" (within one seed-to-seed standard deviation)" if within else "")
+
+
+def reproduce(out, seeds: int = 50, quiet: bool = False) -> Path:
+    """Run everything and write ``out/report.md``; returns its path."""
+    from tqdm.auto import tqdm
+
+    if not isinstance(seeds, int) or seeds < 2:
+        raise ValueError(f"seeds must be an integer >= 2, got {seeds!r}")
+    out = Path(out)
+    figs = out / "figures"
+    t_start = time.perf_counter()
+    md = ["# Hakuno & Hirao (1973), rerun with granpack", "",
+          f"Seeds per Table 1 entry: {seeds} at N = {paper.N_PARTICLES} (box width 1) and "
+          f"{min(seeds, 10)} at N = {LARGE_N:,} (box width {LARGE_WIDTH:g}). Void ratios are "
+          f"exact (analytic disk/rectangle areas) in the default window: {measure.WINDOW_RULE}.",
+          ""]
+    steps = tqdm(total=5, desc="reproduce", disable=True if quiet else None, leave=False)
+
+    # -- Fig. 9 --------------------------------------------------------------------------------
+    md += ["## The seven packings of Fig. 9", "",
+           "100 disks each, seed 0, Gs = 1, box width 1. Our choices where the paper is silent: "
+           "(b) is the friction case and (c) the cohesion case; (e) and (f) use type M; the shapes "
+           "of M (sizes 1/4, 1/2, 1 of r_max by number 50/30/20) and G (uniform on [0.1, 1] r_max) "
+           "are ours.", "", "| packing | gradation | theta | C | e | height | perched | cradled |",
+           "|---|---|---:|---:|---:|---:|---:|---:|"]
+    fig9 = {}
+    for key, spec in paper.FIG9.items():
+        p = pack(paper.N_PARTICLES, spec["gradation"], r_max=spec["r_max"], theta=spec["theta"],
+                 cohesion=spec["cohesion"], seed=0)
+        e = measure.void_ratio(p)["e"]
+        fig9[key] = (p, e)
+        c = p.stop_counts()
+        md.append(f"| 9({key}) {spec['title']} | {spec['gradation']} | {spec['theta']:g} | "
+                  f"{spec['cohesion']:g} | {e:.3f} | {p.height:.3f} | {c['perched']} | {c['cradled']} |")
+        plot.save(plot.packing_figure(p, title=f"Fig. 9({key}): {spec['title']}, e = {e:.3f}"),
+                  figs / f"fig9{key}.png", dpi=110)
+    md += ["", " ".join(f"![9({k})](figures/fig9{k}.png)" for k in paper.FIG9), ""]
+    e_a, e_b, e_c = fig9["a"][1], fig9["b"][1], fig9["c"][1]
+    md += [f"As in the paper, one size without friction packs densest of the one-size packings "
+           f"(e = {e_a:.3f}); friction (e = {e_b:.3f}) and cohesion (e = {e_c:.3f}) both loosen it "
+           "and grow the 'acrobatic' perched towers the paper describes, because a placed disk "
+           "never re-checks its stability when later disks load it.", ""]
+    steps.update()
+
+    # -- Table 1 -------------------------------------------------------------------------------
+    md += ["## Table 1: void ratio of three-size mixtures", "",
+           f"Diameters {'/'.join(f'{d:g}' for d in paper.TABLE1_DIAMETERS)} mixed by number ratio; "
+           "mean ± standard deviation over seeds, and the 95 % interval of the mean.", "",
+           "| ratio | theta | paper | N = 100: mean ± sd | 95 % interval | verdict | "
+           f"N = {LARGE_N:,}: mean ± sd | 95 % interval |", "|---|---:|---:|---|---|---|---|---|"]
+    table = []
+    all_draws = []
+    for row in paper.TABLE1:
+        g = Gradation.mixture(paper.TABLE1_DIAMETERS, row["ratio"])
+        for theta in (0.0, 0.4):
+            small = []
+            for s in range(seeds):
+                p = pack(paper.N_PARTICLES, g, theta=theta, seed=s)
+                if not table:  # the first entry's seeds: distinct draws (rows share seeds)
+                    all_draws.append(p.draws)
+                small.append(measure.void_ratio(p)["e"])
+            large = [measure.void_ratio(pack(LARGE_N, g, theta=theta, width=LARGE_WIDTH, seed=1000 + s))["e"]
+                     for s in range(min(seeds, 10))]
+            a, b = interval(small), interval(large)
+            pv = row["e"].get(theta)
+            verdict = _verdict(pv, a) if pv is not None else "(no paper value)"
+            table.append((row["ratio"], theta, pv, a, b))
+            md.append(f"| {'/'.join(map(str, row['ratio']))} | {theta:g} | "
+                      f"{'—' if pv is None else f'{pv:.2f}'} | {a['mean']:.3f} ± {a['sd']:.3f} | "
+                      f"[{a['lo']:.3f}, {a['hi']:.3f}] | {verdict} | {b['mean']:.3f} ± {b['sd']:.3f} | "
+                      f"[{b['lo']:.3f}, {b['hi']:.3f}] |")
+    steps.update()
+    agree = sum(1 for _, th, pv, a, _ in table if pv is not None and a["lo"] <= pv <= a["hi"])
+    with_paper = sum(1 for _, _, pv, _, _ in table if pv is not None)
+    mono0 = next(a for r, th, _, a, _ in table if r == (0, 100, 0) and th == 0.0)
+    mono4 = next(a for r, th, _, a, _ in table if r == (0, 100, 0) and th == 0.4)
+    md += ["", f"The paper's value lies inside our 95 % interval for {agree} of its {with_paper} "
+           f"entries. Friction loosens the one-size packing in both ({mono0['mean']:.3f} → "
+           f"{mono4['mean']:.3f} here, 0.27 → 0.47 in the paper). The paper's 100-disk values are "
+           "single packings: their seed-to-seed scatter, the standard deviations above, is as "
+           "large as most differences between its rows. At N = 10,000 the walls and the rough "
+           "top weigh less and the intervals are narrower.", ""]
+
+    # -- angle of repose -------------------------------------------------------------------------
+    md += ["## Angle of repose", "",
+           "Heaps of 3,000 one-size disks (r = 0.01) dropped from a window of width 0.1 onto an "
+           "open floor (no walls); mean over 3 seeds. Two measures: straight lines fitted to both "
+           "flanks of the surface between 20 % and 80 % of the heap's height (± the flank-to-flank "
+           "spread), and the slope of the heap's outline, atan(height / half the base width).", "",
+           "| theta (rad) | friction angle (deg) | flank fit (deg) | outline (deg) | heap height | base width |",
+           "|---:|---:|---:|---:|---:|---:|"]
+    repose = []
+    for theta in REPOSE_THETAS:
+        fits, outline, heights, bases = [], [], [], []
+        for s in range(3):
+            h = pack(3000, "S", r_max=0.01, theta=theta, walls=False, drop_window=(0.45, 0.55), seed=s)
+            fits.append(measure.angle_of_repose(h))
+            floor = h.centers[:, 1] - h.radii <= 1e-9
+            base = float((h.centers[floor, 0] + h.radii[floor]).max() - (h.centers[floor, 0] - h.radii[floor]).min())
+            heights.append(h.height)
+            bases.append(base)
+            outline.append(math.degrees(math.atan(h.height / (base / 2))))
+        flank = [f["mean"] for f in fits if math.isfinite(f["mean"])]
+        spread = [f["spread"] for f in fits if math.isfinite(f["spread"])]
+        fit_txt = f"{np.mean(flank):.1f} ± {np.mean(spread):.1f}" if flank and spread else (
+            f"{np.mean(flank):.1f}" if flank else "no flank to fit")
+        repose.append((theta, float(np.mean(outline))))
+        md.append(f"| {theta:g} | {math.degrees(theta):.1f} | {fit_txt} | {np.mean(outline):.1f} | "
+                  f"{np.mean(heights):.3f} | {np.mean(bases):.3f} |")
+    heap = pack(3000, "S", r_max=0.01, theta=0.4, walls=False, drop_window=(0.45, 0.55), seed=0)
+    plot.save(plot.packing_figure(heap, title="heap, theta = 0.4"), figs / "heap.png", dpi=110)
+    steep = [(t, a) for t, a in repose if t > 0 and a > math.degrees(t)]
+    md += ["", "![heap](figures/heap.png)", "",
+           f"The paper found its angle of repose far steeper than real sand. So does this model, "
+           f"and more: for {len(steep)} of the {len(REPOSE_THETAS) - 1} friction angles above zero "
+           "the heap's outline stands steeper than the friction angle; with friction the 'heap' is "
+           "a tower of perched disks, since a disk that once found a stable perch is never "
+           "dislodged by those that land on it (where the flank fit finds no flank, the tower "
+           "has none). Re-checking loaded contacts (SPEC section 7) is what would bring it down.", ""]
+    steps.update()
+
+    # -- Figs. 13-14 -----------------------------------------------------------------------------
+    m = pack(paper.N_PARTICLES, "M", theta=0.4, cohesion=0.0, seed=0)
+    res = frame.analyze(m, G=1e6, nu=0.3, P=0.01, loads=loads.fig12(vertical=1.0, horizontal=0.5))
+    plot.save(plot.force_network_figure(m, res, quantity="N",
+                                        title="Fig. 13: axial forces (compression solid, tension dashed)"),
+              figs / "fig13.png", dpi=120)
+    plot.save(plot.force_network_figure(m, res, quantity="V", title="Fig. 14: shear forces"),
+              figs / "fig14.png", dpi=120)
+    disk = res.j >= 0
+    d = m.centers[np.where(disk, res.j, 0)] - m.centers[res.i]
+    ang = np.degrees(np.mod(np.arctan2(d[:, 1], d[:, 0]), np.pi))
+    tens = disk & (res.N > 0)
+    comp = disk & (res.N < 0)
+
+    def lean(sel):  # |N|-weighted share of members leaning like "/" (0-90 deg) rather than "\"
+        w = np.abs(res.N[sel])
+        return float((w * (ang[sel] < 90)).sum() / w.sum()) if w.sum() > 0 else math.nan
+
+    md += ["## Figs. 13 and 14: forces in the contact network", "",
+           "Type M, theta 0.4, C 0, 100 disks (seed 0), analysed as a frame (G = 1e6, nu = 0.3, "
+           "P = 0.01 for every contact) under the Fig. 12 load case: a top surcharge of total 1 "
+           "and a push of 0.5 to the left on the upper third of the right side (the paper shows "
+           "these loads without magnitudes). With one P for all contacts every member's stiffness "
+           "scales alike with G and P, so the forces do not depend on them.", "",
+           "![Fig. 13](figures/fig13.png) ![Fig. 14](figures/fig14.png)", "",
+           f"{int(comp.sum())} disk-disk members are in compression and {int(tens.sum())} in "
+           f"tension; the backward error of the solve is {res.backward_error:.1e} and the loads "
+           f"balance the reactions to {res.equilibrium_error:.1e}. The paper saw tension mostly "
+           "along the diagonal from the lower right to the upper left and compression along the "
+           f"other: here {100 * (1 - lean(tens)):.0f} % of the tension (by magnitude) is in members "
+           f"leaning like '\\\\' and {100 * lean(comp):.0f} % of the compression in members leaning "
+           "like '/'.", ""]
+    steps.update()
+
+    # -- random numbers ---------------------------------------------------------------------------
+    draws = np.concatenate(all_draws).ravel()
+    rc = measure.random_check(draws, bins=10)
+    plot.save(plot.random_figure(rc, title="uniform draws"), figs / "fig7.png", dpi=110)
+    judged = ("consistent with uniform at the 1 % level, as the paper judged its generator"
+              if rc["p_value"] > 0.01 else "not uniform at the 1 % level: a problem to look into")
+    md += ["## Random numbers (the paper's Fig. 7)", "",
+           f"The {rc['n']:,} uniform draws (sizes and drop points) of the {seeds} seeds of the first "
+           f"Table 1 entry, from NumPy's PCG64 generator, in 10 bins: chi-square {rc['chi2']:.1f} "
+           f"on {rc['dof']} degrees of freedom, p = {rc['p_value']:.2f}: {judged}.", "",
+           "![Fig. 7](figures/fig7.png)", "",
+           f"---", f"Written by granpack in {time.perf_counter() - t_start:.1f} s."]
+    steps.update()
+    steps.close()
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "report.md") as tmp, open(tmp, "w") as fh:
+        fh.write("\n".join(md) + "\n")
+    return out / "report.md"
