@@ -21,11 +21,14 @@ WINDOW_RULE = "full width x [0, median surface height - 4 r_max]"
 def _below_left(a, b, r):
     """Area of the disk of radius r at the origin with X <= a and Y <= b (exact)."""
     a, b = np.clip(a, -r, r), np.clip(b, -r, r)
-    c = np.sqrt(np.maximum(r * r - b * b, 0.0))
+    c = np.sqrt(np.maximum((r - b) * (r + b), 0.0))
 
-    def S(t):  # integral of sqrt(r^2 - x^2) from -r to t
+    def S(t):  # integral of sqrt(r^2 - x^2) from -r to t: half the disk area left of x = t
         t = np.clip(t, -r, r)
-        return 0.5 * (t * np.sqrt(np.maximum(r * r - t * t, 0.0)) + r * r * np.arcsin(t / r)) + 0.25 * math.pi * r * r
+        # r^2 phi - t s is the cap right of x = t; atan2 and the factored root stay accurate
+        # near tangency, where arcsin(t / r) would lose half the digits.
+        s = np.sqrt(np.maximum((r - t) * (r + t), 0.0))
+        return 0.5 * (math.pi * r * r - (r * r * np.arctan2(s, t) - t * s))
 
     def part(lo, hi):  # [lo, hi] intersected with [-r, a]
         hi = np.minimum(hi, a)
@@ -132,8 +135,10 @@ def coordination(packing, contacts=None) -> dict:
 
 def fabric(packing, contacts=None, bins: int = 18) -> dict:
     """Contact-orientation histogram (disk-disk contacts, angles in [0, pi)) and the fabric
-    tensor F = <n n>; anisotropy a = 2 (F1 - F2) with F1 >= F2 its eigenvalues (trace 1), and
-    the angle of its major axis from the horizontal (radians)."""
+    tensor F = <n n>; the anisotropy a = 2 (F1 - F2) of its eigenvalues F1 >= F2 (trace 1), as
+    in Rothenburg & Bathurst's E(theta) = [1 + a cos 2(theta - theta_a)] / (2 pi): 0 when
+    isotropic, 2 when every contact points one way; and theta_a, the angle of the major axis
+    from the horizontal (radians)."""
     bins = _validate.integer("bins", bins, lo=1)
     c = packing.contacts() if contacts is None else contacts
     n = c.normal[c.j >= 0]

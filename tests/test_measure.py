@@ -1,0 +1,158 @@
+"""Measurements (SPEC section 4) against slow, obvious references and known answers."""
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import granpack
+from granpack import measure
+from granpack.packing import Packing
+
+
+def hand_packing(centers, radii, width=1.0, walls=True):
+    n = len(radii)
+    return Packing(np.asarray(centers, float), np.asarray(radii, float), np.zeros(n, np.int8),
+                   np.full((n, 2), granpack.NO_SUPPORT), dict(width=width, walls=walls, theta=0.0,
+                                                               cohesion=0.0, gs=1.0))
+
+
+def hexagonal(rows, cols, r):
+    """A hexagonal block standing on the floor: rows alternate offset by r."""
+    c = [((2 * k + 1 + (j % 2)) * r, r + j * math.sqrt(3) * r) for j in range(rows) for k in range(cols)]
+    return hand_packing(c, [r] * len(c), width=(2 * cols + 1) * r)
+
+
+# -- exact areas -------------------------------------------------------------------------------
+def test_disk_rectangle_area_simple_cases():
+    c, r = np.array([[0.0, 0.0]]), np.array([1.0])
+    area = lambda *w: float(measure.disk_rectangle_area(c, r, *w)[0])  # noqa: E731
+    assert area(-2, 2, -2, 2) == pytest.approx(math.pi)
+    assert area(0, 2, -2, 2) == pytest.approx(math.pi / 2)
+    assert area(0, 2, 0, 2) == pytest.approx(math.pi / 4)
+    assert area(2, 3, -1, 1) == 0.0
+    # a band |y| <= 0.5: 2 * (segment-free strip) = 2 (0.5 sqrt(0.75) + asin(0.5))
+    assert area(-2, 2, -0.5, 0.5) == pytest.approx(2 * (0.5 * math.sqrt(0.75) + math.asin(0.5)))
+
+
+def test_disk_rectangle_area_against_monte_carlo():
+    rng = np.random.default_rng(0)
+    c = rng.uniform(-1, 1, (40, 2))
+    r = rng.uniform(0.1, 0.8, 40)
+    for _ in range(5):
+        x0, y0 = rng.uniform(-1, 0.3, 2)
+        x1, y1 = x0 + rng.uniform(0.2, 1.5), y0 + rng.uniform(0.2, 1.5)
+        exact = measure.disk_rectangle_area(c, r, x0, x1, y0, y1)
+        m = 400_000
+        for k in range(0, 40, 8):  # Monte Carlo per disk, within 5 standard errors
+            pts = c[k] + r[k] * np.sqrt(rng.random(m))[:, None] * np.column_stack(
+                [np.cos(t := rng.uniform(0, 2 * math.pi, m)), np.sin(t)])
+            inside = (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+            frac = inside.mean()
+            se = math.sqrt(max(frac * (1 - frac), 1e-12) / m)
+            assert abs(exact[k] / (math.pi * r[k] ** 2) - frac) <= 5 * se + 1e-12
+
+
+def test_void_ratio_of_a_hexagonal_packing():
+    r = 0.05
+    p = hexagonal(12, 10, r)
+    # whole unit cells (2r wide, 2 sqrt(3) r high, two disks each) away from the walls and top
+    x0, y0 = 3 * r, r
+    window = (x0, x0 + 6 * r, y0, y0 + 3 * 2 * math.sqrt(3) * r)
+    v = measure.void_ratio(p, window)
+    assert v["e"] == pytest.approx(2 * math.sqrt(3) / math.pi - 1, rel=1e-12)
+    assert v["porosity"] == pytest.approx(v["e"] / (1 + v["e"]))
+
+
+def test_default_window_rule():
+    p = granpack.pack(500, "S", r_max=0.02, seed=0)
+    x0, x1, y0, y1 = measure.default_window(p)
+    _, h = measure.surface_profile(p)
+    assert (x0, x1, y0) == (0.0, 1.0, 0.0)
+    assert y1 == pytest.approx(np.median(h) - 4 * 0.02)
+    assert measure.void_ratio(p)["window"] == (x0, x1, y0, y1)
+    with pytest.raises(ValueError, match="too thin"):
+        measure.void_ratio(granpack.pack(3, "S", seed=0))
+    with pytest.raises(ValueError, match="window must have"):
+        measure.void_ratio(p, (0, 1, 0.5, 0.2))
+
+
+# -- coordination, rattlers, fabric ------------------------------------------------------------
+def test_coordination_matches_brute_force():
+    from granpack import oracle
+
+    for seed in range(4):
+        p = granpack.pack(300, "G", theta=0.4 * (seed % 2), seed=seed)
+        z = measure.coordination(p)
+        count = np.zeros(p.n, int)
+        for a, b, _ in oracle.frame.contacts(p):
+            if b >= 0:
+                count[a] += 1
+                count[b] += 1
+        np.testing.assert_array_equal(z["per_disk"], count)
+        assert z["z"] == pytest.approx(count.mean())
+        assert sum(z["distribution"]) == p.n
+
+
+def test_hexagonal_coordination_and_isotropic_fabric():
+    p = hexagonal(14, 12, 0.05)
+    z = measure.coordination(p)["per_disk"].reshape(14, 12)
+    assert np.all(z[1:-1, 1:-1] == 6)
+    f = measure.fabric(p)
+    assert f["anisotropy"] < 0.05
+    assert f["histogram"].sum() == measure.coordination(p)["per_disk"].sum() // 2
+
+
+def test_column_fabric_is_vertical():
+    p = granpack.deposit([0.05] * 10, [0.5] * 10)
+    f = measure.fabric(p)
+    assert f["anisotropy"] == pytest.approx(2.0)  # Rothenburg-Bathurst a: 2 when all aligned
+    assert f["direction"] == pytest.approx(math.pi / 2)
+
+
+def test_rattlers_cascade():
+    r = 0.05
+    # a floor pair with one disk cradled on it, and a two-disk chain hanging off a wall corner
+    p = hand_packing([[0.2, r], [0.3, r], [0.25, r + 2 * r * math.sin(math.pi / 3)],
+                      [0.8, 0.5], [0.8, 0.6]], [r] * 5)
+    rat = measure.rattlers(p)
+    assert rat.tolist() == [False, False, False, True, True]
+    z = measure.coordination(p)
+    assert z["rattler_fraction"] == pytest.approx(0.4)
+
+
+def test_stop_fractions_and_summary():
+    p = granpack.pack(400, "M", theta=0.4, seed=1)
+    s = measure.summary(p)
+    assert sum(v for k, v in s.items() if k.startswith("stop_")) == pytest.approx(1.0)
+    for key in ("e", "porosity", "z", "z_without_rattlers", "anisotropy", "height"):
+        assert math.isfinite(s[key])
+
+
+# -- surface and repose ------------------------------------------------------------------------
+def test_surface_profile_of_one_disk():
+    p = granpack.deposit([0.1], [0.5])
+    x, h = measure.surface_profile(p, spacing=0.001)
+    assert h.max() == pytest.approx(0.1 + math.sqrt(0.01 - 0.0005**2), rel=1e-12)  # rays at +-h/2
+    assert abs(x[np.argmax(h)] - 0.5) < 0.001
+    assert h[np.abs(x - 0.5) > 0.1].max() == 0.0
+
+
+def test_frictionless_heap_stands_at_sixty_degrees():
+    # one-size frictionless disks from a narrow window stack as a hexagonal pyramid
+    p = granpack.pack(1500, "S", r_max=0.01, theta=0.0, walls=False, drop_window=(0.495, 0.505), seed=0)
+    a = measure.angle_of_repose(p)
+    assert a["left"] == pytest.approx(60, abs=4) and a["right"] == pytest.approx(60, abs=4)
+
+
+# -- random numbers ----------------------------------------------------------------------------
+def test_random_check_against_scipy():
+    u = np.random.default_rng(3).random(20_000)
+    rc = measure.random_check(u, bins=10)
+    ref = stats.chisquare(rc["counts"])
+    assert rc["chi2"] == pytest.approx(ref.statistic)
+    assert rc["p_value"] == pytest.approx(ref.pvalue, abs=0.02)
+    skewed = measure.random_check(u**2, bins=10)
+    assert skewed["p_value"] < 1e-6
+    with pytest.raises(ValueError, match="draws is empty"):
+        measure.random_check([])
