@@ -170,3 +170,9 @@ def test_examples_match_the_paper_table():
         assert data["n"] == paper.N_PARTICLES
         for field in ("gradation", "r_max", "theta", "cohesion"):
             assert data[field] == spec[field], (key, field)
+
+
+def test_fig12_example_runs_every_stage(tmp_path):
+    assert cli.main(["run", str(EXAMPLES / "fig12.toml"), "--out", str(tmp_path), "--quiet"]) == 0
+    for name in ("members.csv", "frame.json", "measure.json", "axial.png", "shear.png"):
+        assert (tmp_path / name).stat().st_size > 0
