@@ -1,11 +1,14 @@
 """The ``granpack`` command line.
 
     granpack run [SCENE.toml] [--out DIR]
+    granpack sweep SWEEP.toml [--out DIR] [--workers N] [--scheduler ADDRESS]
     granpack reproduce [--seeds K] [--out DIR]
 
 `run` runs a scene (default: the paper's Fig. 9(a)) and writes what its stages ask for into DIR
 (default ./granpack-out): packing.csv, packing.npz, summary.json and figures, and measure.json,
-members.csv, frame.json when the scene measures or analyses. `reproduce` reruns the paper's
+members.csv, frame.json when the scene measures or analyses. `sweep` runs the Cartesian
+product of a sweep file's axes on Dask and writes results.csv/.parquet and summary.csv
+(granpack.sweep). `reproduce` reruns the paper's
 experiments and writes DIR/report.md (default ./granpack-reproduce). Every file is written to a
 temporary name and renamed, so an interrupted run leaves no half-written file.
 """
@@ -19,6 +22,30 @@ from . import __version__, scene as scenes
 from .runner import run
 
 
+def _sweep(args) -> int:
+    from . import sweep
+
+    spec = sweep.load(args.sweep)
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    client = None
+    if args.scheduler:
+        from dask.distributed import Client
+
+        try:
+            client = Client(args.scheduler, timeout=30)
+        except OSError as e:
+            raise ValueError(f"--scheduler {args.scheduler!r}: cannot connect ({e})") from None
+    try:
+        df = sweep.run(spec, client, out=Path(args.out), workers=args.workers)
+    finally:
+        if client is not None:
+            client.close()
+    failed = int((df["error"] != "").sum())
+    print(f"{spec.name}: {len(df)} tasks ({failed} failed) -> {args.out}/results.csv, summary.csv")
+    return 0 if failed == 0 else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="granpack", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"granpack {__version__}")
@@ -27,12 +54,19 @@ def main(argv=None) -> int:
     p_run.add_argument("scene", nargs="?", help="scene TOML file (default: Fig. 9(a) of the paper)")
     p_run.add_argument("--out", default="granpack-out", help="output folder (default: %(default)s)")
     p_run.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p_sw = sub.add_parser("sweep", help="run a parameter sweep on Dask")
+    p_sw.add_argument("sweep", help="sweep TOML file")
+    p_sw.add_argument("--out", default="granpack-sweep", help="output folder (default: %(default)s)")
+    p_sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: the cores)")
+    p_sw.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
     p_rep = sub.add_parser("reproduce", help="rerun the paper's experiments and write a report")
     p_rep.add_argument("--seeds", type=int, default=50, help="seeds per Table 1 entry (default: %(default)s)")
     p_rep.add_argument("--out", default="granpack-reproduce", help="output folder (default: %(default)s)")
     p_rep.add_argument("--quiet", action="store_true", help="print nothing on success")
     args = parser.parse_args(argv)
     try:
+        if args.command == "sweep":
+            return _sweep(args)
         if args.command == "reproduce":
             from .reproduce import reproduce
 

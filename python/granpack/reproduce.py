@@ -47,8 +47,9 @@ def _verdict(paper_value: float, iv: dict) -> str:
     return f"model {side} the paper" + (" (within one seed-to-seed standard deviation)" if within else "")
 
 
-def reproduce(out, seeds: int = 50, quiet: bool = False) -> Path:
-    """Run everything and write ``out/report.md``; returns its path."""
+def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=None) -> Path:
+    """Run everything and write ``out/report.md``; returns its path. Table 1 runs through
+    granpack.sweep: on ``client`` (a dask.distributed Client), or a LocalCluster of ``workers``."""
     from tqdm.auto import tqdm
 
     if not isinstance(seeds, int) or seeds < 2:
@@ -92,23 +93,30 @@ def reproduce(out, seeds: int = 50, quiet: bool = False) -> Path:
     # -- Table 1 -------------------------------------------------------------------------------
     md += ["## Table 1: void ratio of three-size mixtures", "",
            f"Diameters {'/'.join(f'{d:g}' for d in paper.TABLE1_DIAMETERS)} mixed by number ratio; "
-           "mean ± standard deviation over seeds, and the 95 % interval of the mean.", "",
+           "mean ± standard deviation over seeds, and the 95 % interval of the mean (computed "
+           "as a granpack sweep on Dask).", "",
            "| ratio | theta | paper | N = 100: mean ± sd | 95 % interval | verdict | "
            f"N = {LARGE_N:,}: mean ± sd | 95 % interval |", "|---|---:|---:|---|---|---|---|---|"]
     table = []
-    all_draws = []
-    for row in paper.TABLE1:
-        g = Gradation.mixture(paper.TABLE1_DIAMETERS, row["ratio"])
+    grads = [{"diameters": list(paper.TABLE1_DIAMETERS), "ratio": list(row["ratio"])} for row in paper.TABLE1]
+    base = {"pack": {"n": paper.N_PARTICLES, "gradation": grads[0]}, "measure": {}}
+    axes = {"pack.gradation": grads, "pack.theta": [0.0, 0.4]}
+    large = {"pack": {"n": LARGE_N, "width": LARGE_WIDTH, "gradation": grads[0]}, "measure": {}}
+    from . import sweep
+
+    small_df = sweep.run({"name": "table1", "base": base, "axes": axes, "seeds": seeds},
+                         client, workers=workers, progress=not quiet)
+    large_df = sweep.run({"name": "table1-large", "base": large, "axes": axes,
+                          "seeds": [1000 + s for s in range(min(seeds, 10))]},
+                         client, workers=workers, progress=not quiet)
+    failed = int((small_df["error"] != "").sum() + (large_df["error"] != "").sum())
+    if failed:
+        raise RuntimeError(f"{failed} Table 1 tasks failed: {small_df['error'].unique()}")
+    for row, g in zip(paper.TABLE1, grads):
+        label = sweep._label(g)
         for theta in (0.0, 0.4):
-            small = []
-            for s in range(seeds):
-                p = pack(paper.N_PARTICLES, g, theta=theta, seed=s)
-                if not table:  # the first entry's seeds: distinct draws (rows share seeds)
-                    all_draws.append(p.draws)
-                small.append(measure.void_ratio(p)["e"])
-            large = [measure.void_ratio(pack(LARGE_N, g, theta=theta, width=LARGE_WIDTH, seed=1000 + s))["e"]
-                     for s in range(min(seeds, 10))]
-            a, b = interval(small), interval(large)
+            pick = lambda df: df[(df["pack.gradation"] == label) & (df["pack.theta"] == theta)]["e"]  # noqa: E731
+            a, b = interval(pick(small_df)), interval(pick(large_df))
             pv = row["e"].get(theta)
             verdict = _verdict(pv, a) if pv is not None else "(no paper value)"
             table.append((row["ratio"], theta, pv, a, b))
@@ -116,6 +124,9 @@ def reproduce(out, seeds: int = 50, quiet: bool = False) -> Path:
                       f"{'—' if pv is None else f'{pv:.2f}'} | {a['mean']:.3f} ± {a['sd']:.3f} | "
                       f"[{a['lo']:.3f}, {a['hi']:.3f}] | {verdict} | {b['mean']:.3f} ± {b['sd']:.3f} | "
                       f"[{b['lo']:.3f}, {b['hi']:.3f}] |")
+    # the uniform draws of the first entry's seeds, for the random-number check
+    first = Gradation.mixture(paper.TABLE1_DIAMETERS, paper.TABLE1[0]["ratio"])
+    all_draws = [pack(paper.N_PARTICLES, first, seed=s).draws for s in range(seeds)]
     steps.update()
     agree = sum(1 for _, th, pv, a, _ in table if pv is not None and a["lo"] <= pv <= a["hi"])
     with_paper = sum(1 for _, _, pv, _, _ in table if pv is not None)

@@ -1,0 +1,147 @@
+"""Parameter sweeps on Dask: a LocalCluster in-process, and a real scheduler with two workers
+started here as separate processes; resume, failures and bad sweep files."""
+import json
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from granpack import cli, sweep
+
+SPEC = {"name": "small", "base": {"pack": {"n": 150, "gradation": "S", "r_max": 0.03},
+                                  "measure": {}},
+        "axes": {"pack.theta": [0.0, 0.4], "pack.cohesion": [0.0, 0.003]}, "seeds": 3}
+RESULTS = ["n", "height", "e", "z", "anisotropy", "stop_perched", "run_time_s"]
+
+
+def comparable(df):
+    return df.drop(columns=["run_time_s"]).to_dict("records")
+
+
+@pytest.fixture(scope="module")
+def local_client():
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c, \
+            Client(c) as client:
+        yield client
+
+
+def test_small_sweep_on_a_local_cluster(local_client, tmp_path):
+    df = sweep.run(SPEC, local_client, out=tmp_path, progress=False)
+    assert len(df) == 2 * 2 * 3 and (df["error"] == "").all()
+    for col in ["pack.theta", "pack.cohesion", "pack.seed"] + RESULTS:
+        assert col in df.columns
+    assert df["n"].eq(150).all() and df["e"].between(0.05, 3).all()
+    names = sorted(f.name for f in tmp_path.iterdir())
+    assert names == sorted(["rows.jsonl", "results.csv", "results.parquet", "summary.csv",
+                            "e_vs_pack_theta.png", "e_vs_pack_cohesion.png"])
+    import pandas as pd
+
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert len(summary) == 4 and summary["count"].eq(3).all()
+    assert (summary["e_ci_lo"] <= summary["e_mean"]).all() and (summary["e_mean"] <= summary["e_ci_hi"]).all()
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "results.parquet"), df, check_dtype=False)
+    # without cohesion, friction loosens the packing
+    e = summary.set_index(["pack.theta", "pack.cohesion"])["e_mean"]
+    assert e[(0.4, 0.0)] > e[(0.0, 0.0)]
+
+
+def test_same_rows_as_a_plain_loop(local_client):
+    df = sweep.run(SPEC, local_client, progress=False)
+    spec = sweep.from_dict(SPEC)
+    loop = [sweep.run_task(spec.base, t) for t in spec.tasks]
+    import pandas as pd
+
+    assert comparable(df) == comparable(pd.DataFrame(loop))
+
+
+def test_resume_skips_finished_tasks(local_client, tmp_path):
+    first = sweep.run(SPEC, local_client, out=tmp_path, progress=False)
+    lines = (tmp_path / "rows.jsonl").read_text().splitlines()
+    kept = [json.loads(x) for x in lines[:5]]
+    (tmp_path / "rows.jsonl").write_text("\n".join(lines[:5]) + "\n{\"task\": \"cut")  # interrupted
+    again = sweep.run(SPEC, local_client, out=tmp_path, progress=False)
+    assert len(again) == len(first) and (again["error"] == "").all()
+    by_task = again.set_index("task")
+    for row in kept:  # not recomputed: even the run times are the recorded ones
+        assert by_task.loc[row["task"], "run_time_s"] == row["run_time_s"]
+    assert comparable(again) == comparable(first)
+
+
+def test_a_failing_task_is_recorded_and_the_others_run(local_client, tmp_path):
+    spec = dict(SPEC, axes={"pack.r_max": [0.03, 0.6]}, seeds=2)  # 0.6 is over half the width
+    df = sweep.run(spec, local_client, out=tmp_path, progress=False)
+    bad = df[df["pack.r_max"] == 0.6]
+    assert len(bad) == 2 and bad["error"].str.contains("r_max = 0.6 is more than half the width").all()
+    assert (df[df["pack.r_max"] == 0.03]["error"] == "").all()
+    assert (tmp_path / "results.csv").exists()
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_real_scheduler_and_two_worker_processes(tmp_path):
+    from dask.distributed import Client
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_spec"]  # noqa: F841 (documented alternative)
+    exe = Path(sys.executable).parent
+    sched_cmd = ([str(exe / "dask"), "scheduler"] if (exe / "dask").exists()
+                 else [sys.executable, "-m", "distributed.cli.dask_scheduler"])
+    work_cmd = ([str(exe / "dask"), "worker"] if (exe / "dask").exists()
+                else [sys.executable, "-m", "distributed.cli.dask_worker"])
+    logs = open(tmp_path / "dask.log", "w")
+    procs = [subprocess.Popen(sched_cmd + ["--host", "127.0.0.1", "--port", str(port),
+                                           "--dashboard-address", ":0"], stdout=logs, stderr=logs)]
+    try:
+        time.sleep(1.0)
+        procs.append(subprocess.Popen(work_cmd + [address, "--nworkers", "2", "--nthreads", "1",
+                                                  "--dashboard-address", ":0"], stdout=logs, stderr=logs))
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=60)
+            remote = sweep.run(SPEC, client, out=tmp_path / "remote", progress=False)
+        local = sweep.run(SPEC, workers=1, progress=False)  # a LocalCluster of one process
+        assert comparable(remote) == comparable(local)
+        # and through the command line, with --scheduler
+        spec_file = tmp_path / "s.toml"
+        spec_file.write_text('name = "cli"\nseeds = 2\n[base.pack]\nn = 80\ngradation = "S"\n'
+                             'r_max = 0.04\n[base.measure]\n[axes]\n"pack.theta" = [0.0, 0.4]\n')
+        assert cli.main(["sweep", str(spec_file), "--scheduler", address, "--out", str(tmp_path / "c")]) == 0
+        assert len((tmp_path / "c" / "results.csv").read_text().splitlines()) == 1 + 4
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+        logs.close()
+
+
+@pytest.mark.parametrize("data,match", [
+    (dict(SPEC, axes={"pack.colour": [1]}), "axis 'pack.colour' is not a scene parameter"),
+    (dict(SPEC, axes={"pack.theta": []}), "axis 'pack.theta' is empty"),
+    (dict(SPEC, axes={"pack.width": {"start": 1}}), "a range needs start, stop and num"),
+    (dict(SPEC, seeds=0), "key 'seeds' must be a positive integer"),
+    (dict(SPEC, speed=3), "unknown key 'speed'"),
+    (dict(SPEC, axes={"pack.theta": ["steep"]}), "key 'pack.theta' must be float"),
+    ({"name": "x", "axes": {}}, "exactly one of 'scene'"),
+])
+def test_bad_sweep_specs(data, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.from_dict(data)
+
+
+def test_bad_sweep_file_on_the_command_line(tmp_path, capsys):
+    f = tmp_path / "bad.toml"
+    f.write_text('scene = "missing.toml"\n[axes]\n"pack.theta" = [0.0]\n')
+    assert cli.main(["sweep", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "missing.toml" in err and "does not exist" in err
+    assert not (tmp_path / "o").exists()
