@@ -166,6 +166,12 @@ def run_task(base: dict, params: dict) -> dict:
     return row
 
 
+def run_chunk(base: dict, tasks: list) -> list:
+    """Several tasks in one Dask task: the scheduler's cost per task (milliseconds) would
+    otherwise match the cost of a small packing."""
+    return [run_task(base, t) for t in tasks]
+
+
 def _read_rows(path: Path) -> list:
     rows = []
     if path.is_file():
@@ -180,11 +186,13 @@ def _read_rows(path: Path) -> list:
     return rows
 
 
-def run(spec, client=None, *, out=None, workers: int | None = None, progress: bool = True):
+def run(spec, client=None, *, out=None, workers: int | None = None, progress: bool = True,
+        chunk: int | None = None):
     """Run a sweep (a Sweep, a sweep file path, or a dict in the sweep-file format) and return
     a pandas DataFrame, one row per task. ``client``: a dask.distributed Client; None starts a
     LocalCluster of ``workers`` processes (default: the cores). ``out``: a folder for rows,
-    tables and figures (and for resuming); None keeps everything in memory."""
+    tables and figures (and for resuming); None keeps everything in memory. ``chunk``: tasks
+    per Dask task (default: enough for about 20 chunks per worker, at most 50 tasks)."""
     import pandas as pd
     from dask.distributed import Client, LocalCluster, as_completed
     from tqdm.auto import tqdm
@@ -211,18 +219,24 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
     futures = []
     try:
         if todo:
-            # the base scene is a small dict: it travels with each task (keys unique per run)
-            futures = [client.submit(run_task, sweep.base, t, pure=False) for t in todo]
+            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+            size = chunk or max(1, min(50, len(todo) // (20 * n_workers)))
+            if not (isinstance(size, int) and size >= 1):
+                raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+            # the base scene is a small dict: it travels with each chunk (keys unique per run)
+            futures = [client.submit(run_chunk, sweep.base, todo[k:k + size], pure=False)
+                       for k in range(0, len(todo), size)]
             bar = tqdm(total=len(sweep.tasks), initial=len(done), desc=f"sweep {sweep.name}",
                        unit="task", disable=None if progress else True)
             try:
                 for fut in as_completed(futures):
-                    row = fut.result()
-                    rows[row["task"]] = row
+                    for row in fut.result():
+                        rows[row["task"]] = row
+                        if sink is not None:
+                            sink.write(json.dumps(row) + "\n")
+                        bar.update()
                     if sink is not None:
-                        sink.write(json.dumps(row) + "\n")
                         sink.flush()
-                    bar.update()
             finally:
                 bar.close()
     except KeyboardInterrupt:
