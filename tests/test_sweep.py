@@ -145,3 +145,26 @@ def test_bad_sweep_file_on_the_command_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "missing.toml" in err and "does not exist" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_ctrl_c_keeps_the_finished_rows(tmp_path):
+    import signal
+
+    spec = tmp_path / "big.toml"
+    spec.write_text('name = "big"\nseeds = 400\n[base.pack]\nn = 3000\ngradation = "S"\n'
+                    'r_max = 0.01\n[base.measure]\n[axes]\n"pack.theta" = [0.0, 0.4]\n')
+    out = tmp_path / "out"
+    child = subprocess.Popen([sys.executable, "-m", "granpack.cli", "sweep", str(spec), "--out", str(out),
+                              "--workers", "1"],
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+                             stderr=subprocess.PIPE, text=True)
+    rows = out / "rows.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (rows.exists() and len(rows.read_text().splitlines()) >= 10):
+        time.sleep(0.2)
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 130 and "interrupted" in err
+    kept = len(rows.read_text().splitlines())
+    assert 10 <= kept < 800
+    assert len((out / "results.csv").read_text().splitlines()) == kept + 1
