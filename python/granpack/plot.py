@@ -15,27 +15,13 @@ STOP_COLORS = {"floor": "#4c72b0", "wall": "#dd8452", "perched": "#c44e52", "cra
 def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | None = None,
                    width_in: float = 6.0):
     """Disks to scale, coloured by stop reason (``color_by="stop"``) or by radius ("size")."""
-    from matplotlib.collections import EllipseCollection
-    from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
     if color_by not in ("stop", "size"):
         raise ValueError(f"color_by must be 'stop' or 'size', got {color_by!r}")
     p = packing
-    if p.n:
-        x_lo, x_hi = (0.0, p.width) if p.walls else (float((p.centers[:, 0] - p.radii).min()),
-                                                     float((p.centers[:, 0] + p.radii).max()))
-    else:
-        x_lo, x_hi = 0.0, p.width
-    top = max(p.height, 0.1 * (x_hi - x_lo))
-    aspect = top * 1.05 / (x_hi - x_lo)
-    fig = Figure(figsize=(width_in, max(2.0, min(3 * width_in, width_in * aspect + 0.8))),
-                 layout="constrained")
-    ax = fig.add_subplot()
-    d = 2 * p.radii
-    coll = EllipseCollection(d, d, np.zeros(p.n), units="xy", offsets=p.centers,
-                             offset_transform=ax.transData, linewidths=0.3 if p.n < 5000 else 0,
-                             edgecolors="k", rasterized=p.n > 2000)
+    fig, ax = _frame_axes(p, width_in, title or f"{p.n} disks, theta = {p.theta:g}, C = {p.cohesion:g}")
+    coll = _disks(ax, p, face=None, edge="k")
     if color_by == "stop":
         coll.set_facecolor([STOP_COLORS[s] for s in p.stop])
         handles = [Line2D([], [], marker="o", ls="", color=STOP_COLORS[s],
@@ -47,35 +33,31 @@ def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | Non
         coll.set_array(p.radii)
         coll.set_cmap("viridis")
         fig.colorbar(coll, ax=ax, label="radius", shrink=0.6)
-    ax.add_collection(coll)
-    ax.set_xlim(x_lo, x_hi)
-    ax.set_ylim(0, top * 1.05)
-    ax.set_aspect("equal")
-    ax.axhline(0, color="k", lw=1.5)
-    if p.walls:
-        for xw in (0.0, p.width):
-            ax.axvline(xw, color="k", lw=1.5)
-    ax.set_title(title or f"{p.n} disks, theta = {p.theta:g}, C = {p.cohesion:g}", fontsize=10)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     return fig
 
 
 def _disks(ax, p, face="0.92", edge="0.6"):
+    """All disks to scale as one collection (rasterised when large)."""
     from matplotlib.collections import EllipseCollection
 
     d = 2 * p.radii
     coll = EllipseCollection(d, d, np.zeros(p.n), units="xy", offsets=p.centers,
-                             offset_transform=ax.transData, facecolors=face, edgecolors=edge,
+                             offset_transform=ax.transData, edgecolors=edge,
                              linewidths=0.3 if p.n < 5000 else 0, rasterized=p.n > 2000)
+    if face is not None:
+        coll.set_facecolor(face)
     ax.add_collection(coll)
+    return coll
 
 
 def _frame_axes(p, width_in=6.0, title=""):
+    """A figure sized to the packing's box, with the floor and walls drawn."""
     from matplotlib.figure import Figure
 
-    x_lo, x_hi = (0.0, p.width) if p.walls else (float((p.centers[:, 0] - p.radii).min()),
-                                                 float((p.centers[:, 0] + p.radii).max()))
+    x_lo, x_hi = (0.0, p.width) if p.walls or p.n == 0 else (
+        float((p.centers[:, 0] - p.radii).min()), float((p.centers[:, 0] + p.radii).max()))
     top = max(p.height, 0.1 * (x_hi - x_lo))
     fig = Figure(figsize=(width_in, max(2.0, min(3 * width_in, width_in * top / (x_hi - x_lo) + 0.8))),
                  layout="constrained")

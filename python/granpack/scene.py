@@ -153,16 +153,20 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
                  measure=measure, frame=frame, figures=figures, dpi=dpi)
 
 
-def load(path) -> Scene:
+def read_toml(path, what: str = "scene") -> dict:
+    """A TOML file as a dict; a missing file or bad TOML is a ValueError naming the file."""
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"scene file {str(path)!r} does not exist")
+        raise ValueError(f"{what} file {str(path)!r} does not exist")
     try:
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+            return tomllib.load(fh)
     except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"scene {path}: not valid TOML: {e}") from None
-    return from_dict(data, str(path))
+        raise ValueError(f"{what} {path}: not valid TOML: {e}") from None
+
+
+def load(path) -> Scene:
+    return from_dict(read_toml(path, "scene"), str(path))
 
 
 def default() -> Scene:

@@ -25,16 +25,10 @@ import itertools
 import json
 import math
 import os
-import sys
 import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 import numpy as np
 
@@ -89,8 +83,7 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
             path = base_dir / path
         if not path.is_file():
             raise ValueError(f"sweep {source}: key 'scene': file {str(path)!r} does not exist")
-        with open(path, "rb") as fh:
-            base = tomllib.load(fh)
+        base = scenes.read_toml(path, "scene")
     else:
         base = data["base"]
     seeds = data.get("seeds", 1)
@@ -127,14 +120,7 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
 
 def load(path) -> Sweep:
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"sweep file {str(path)!r} does not exist")
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"sweep {path}: not valid TOML: {e}") from None
-    return from_dict(data, str(path), path.parent)
+    return from_dict(scenes.read_toml(path, "sweep"), str(path), path.parent)
 
 
 def run_task(base: dict, params: dict) -> dict:
