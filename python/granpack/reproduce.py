@@ -138,6 +138,15 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
            "single packings: their seed-to-seed scatter, the standard deviations above, is as "
            "large as most differences between its rows. At N = 10,000 the walls and the rough "
            "top weigh less and the intervals are narrower.", ""]
+    big0 = [b["mean"] for _, th, _, _, b in table if th == 0.0]
+    mix4 = next(a for r, th, _, a, _ in table if r == (40, 40, 20) and th == 0.4)
+    md += [f"Without friction the paper found e hardly dependent on the gradation (0.27-0.31); "
+           f"here e at N = 10,000 spans {min(big0):.3f}-{max(big0):.3f} across the four mixtures, "
+           "which agrees in kind (lower in level: the paper's 100 disks feel their walls and top). "
+           f"With friction the paper's mixture 40/40/20 (0.36) packed much denser than one size "
+           f"(0.47); here it is {'denser' if mix4['mean'] < mono4['mean'] else 'looser'} "
+           f"({mix4['mean']:.3f} against {mono4['mean']:.3f}), "
+           f"{'as in the paper' if mix4['mean'] < mono4['mean'] else 'which disagrees with the paper'}.", ""]
 
     # -- angle of repose -------------------------------------------------------------------------
     md += ["## Angle of repose", "",
