@@ -167,10 +167,11 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
             heights.append(h.height)
             bases.append(base)
             outline.append(math.degrees(math.atan(h.height / (base / 2))))
-        flank = [f["mean"] for f in fits if math.isfinite(f["mean"])]
-        spread = [f["spread"] for f in fits if math.isfinite(f["spread"])]
-        fit_txt = f"{np.mean(flank):.1f} ± {np.mean(spread):.1f}" if flank and spread else (
-            f"{np.mean(flank):.1f}" if flank else "no flank to fit")
+        # a flank fit counts only where both flanks were fitted and agree within 10 degrees
+        good = [f for f in fits if math.isfinite(f["spread"]) and f["spread"] < 10]
+        fit_txt = (f"{np.mean([f['mean'] for f in good]):.1f} ± {np.mean([f['spread'] for f in good]):.1f}"
+                   f"{'' if len(good) == len(fits) else f' ({len(good)} of {len(fits)} heaps)'}"
+                   if good else "no flanks (a tower)")
         repose.append((theta, float(np.mean(outline))))
         md.append(f"| {theta:g} | {math.degrees(theta):.1f} | {fit_txt} | {np.mean(outline):.1f} | "
                   f"{np.mean(heights):.3f} | {np.mean(bases):.3f} |")
@@ -182,8 +183,8 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
            f"and more: for {len(steep)} of the {len(REPOSE_THETAS) - 1} friction angles above zero "
            "the heap's outline stands steeper than the friction angle; with friction the 'heap' is "
            "a tower of perched disks, since a disk that once found a stable perch is never "
-           "dislodged by those that land on it (where the flank fit finds no flank, the tower "
-           "has none). Re-checking loaded contacts (SPEC section 7) is what would bring it down.", ""]
+           "dislodged by those that land on it (a tower has no flanks to fit; the outline still "
+           "measures it). Re-checking loaded contacts (SPEC section 7) is what would bring it down.", ""]
     steps.update()
 
     # -- Figs. 13-14 -----------------------------------------------------------------------------
