@@ -58,7 +58,18 @@ void Deposition::add_placed(double r, const Placement& p) {
   top_ = std::max(top_, p.centre.y + r);
 }
 
+void Deposition::reserve(size_t n) {
+  disks_.reserve(n);
+  stop_.reserve(n);
+  supports_.reserve(2 * n);
+  seen_.reserve(n);
+  grid_.reserve(n);
+}
+
 PackingArrays Deposition::release() {
+  // Free the index first: the outputs are then built within the engine's own peak.
+  grid_.clear();
+  std::vector<uint32_t>().swap(seen_);
   PackingArrays a;
   a.centres.resize(2 * disks_.size());
   a.radii.resize(disks_.size());
@@ -327,6 +338,7 @@ DepositionResult deposit(const DepositionParams& params, const double* radii,
     return res;
   }
   Deposition dep(params, r_big, x_lo, x_hi, radii, n);
+  dep.reserve(n + m);
   for (size_t i = 0; i < m; ++i) {
     Placement p;
     p.centre = {onto.centres[2 * i], onto.centres[2 * i + 1]};

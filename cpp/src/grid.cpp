@@ -85,4 +85,9 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
   ++L.count;
 }
 
+void DiskGrid::clear() {
+  std::vector<GridLevel>().swap(levels_);
+  std::vector<int32_t>().swap(next_);
+}
+
 }  // namespace granpack

@@ -108,9 +108,9 @@ def _check(G, nu, P, supports, model, ordering, n_contacts):
     return G, nu, P
 
 
-def members(packing, *, G, nu, P, rel_tol=1e-9):
+def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
     """Member properties of every contact (a dict of arrays), before any analysis."""
-    c = packing.contacts(rel_tol)
+    c = packing.contacts(rel_tol) if contacts is None else contacts
     G, nu, P = _check(G, nu, P, "fixed", "frame", "nd", len(c))
     r = packing.radii
     disk = c.j >= 0
@@ -163,7 +163,7 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     contacts = packing.contacts(rel_tol)
     t_contacts = time.perf_counter() - t0
     G, nu, P = _check(G, nu, P, supports, model, ordering, len(contacts))
-    mem = members(packing, G=G, nu=nu, P=P, rel_tol=rel_tol)
+    mem = members(packing, G=G, nu=nu, P=P, rel_tol=rel_tol, contacts=contacts)
     f_all = {name: nodal(packing, loads) for name, loads in cases.items()}
     truss = model == "truss"
     i, j, n = mem["i"], mem["j"], mem["normal"]

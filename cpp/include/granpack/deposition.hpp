@@ -58,6 +58,8 @@ class Deposition {
   Placement drop(double r, double x_drop);
 
   size_t size() const { return disks_.size(); }
+  // Room for n disks in all, so that growing never holds two copies of an array.
+  void reserve(size_t n);
   // Hands over the arrays (the Deposition is empty afterwards).
   PackingArrays release();
 

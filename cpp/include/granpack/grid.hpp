@@ -43,6 +43,9 @@ class DiskGrid {
   DiskGrid(double r_big, double x_lo, double x_hi, const double* radii = nullptr, size_t n = 0);
 
   void insert(int32_t id, double x, double y, double r);
+  // Frees all memory (the grid is empty afterwards).
+  void clear();
+  void reserve(size_t n) { next_.reserve(n); }
   int32_t next(int32_t id) const { return next_[id]; }
   const std::vector<GridLevel>& levels() const { return levels_; }
 
