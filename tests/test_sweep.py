@@ -92,7 +92,6 @@ def test_real_scheduler_and_two_worker_processes(tmp_path):
 
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
-    dask = [sys.executable, "-m", "distributed.cli.dask_spec"]  # noqa: F841 (documented alternative)
     exe = Path(sys.executable).parent
     sched_cmd = ([str(exe / "dask"), "scheduler"] if (exe / "dask").exists()
                  else [sys.executable, "-m", "distributed.cli.dask_scheduler"])

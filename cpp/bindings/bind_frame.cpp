@@ -33,7 +33,8 @@ FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const
   else if (ordering == "disk-amd") m.ordering = granpack::Ordering::DiskAmd;
   else if (ordering == "nd") m.ordering = granpack::Ordering::NestedDissection;
   else if (ordering == "auto") m.ordering = granpack::Ordering::Auto;
-  else throw std::invalid_argument("ordering must be 'auto', 'disk-amd', 'nd' or 'amd', got '" + ordering + "'");
+  else if (ordering == "natural") m.ordering = granpack::Ordering::Natural;
+  else throw std::invalid_argument("ordering must be 'auto', 'disk-amd', 'nd', 'amd' or 'natural', got '" + ordering + "'");
   m.scaling = scaling;
   m.refine = refine;
   return m;

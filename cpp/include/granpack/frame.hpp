@@ -17,8 +17,8 @@ struct ContactStiffness {
 ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff);
 
 // Auto: disk-graph AMD or nested dissection, whichever the symbolic analysis of the disk graph
-// says fills less.
-enum class Ordering { Amd, DiskAmd, NestedDissection, Auto };
+// says fills less. Natural: the disks in the order given (an order computed elsewhere).
+enum class Ordering { Amd, DiskAmd, NestedDissection, Auto, Natural };
 
 struct FrameModel {
   // Nodes are disks 0..n_nodes-1 at (x, y). Members join node i to node j, or (j < 0) node i
