@@ -30,7 +30,7 @@ from . import _core, _validate
 from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, fig12,  # noqa: F401
                     nodal)
 
-ORDERINGS = ("auto", "disk-amd", "nd", "amd")
+ORDERINGS = ("auto", "disk-amd", "nd", "amd", "natural")
 PIVOT_WARN = 1e7
 
 
@@ -138,8 +138,9 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     SimplicialLDLT: "disk-amd" (AMD on the disk graph, a disk's DOFs kept together), "nd"
     (geometric nested dissection on the disk centres, AMD inside small subdomains), "auto" (the
     default: whichever of the two a symbolic analysis of the disk graph says fills less --
-    disk-amd on tree-like frictional packings, nd on dense frictionless ones) or "amd" (Eigen's
-    AMD on the DOF graph). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
+    disk-amd on tree-like frictional packings, nd on dense frictionless ones), "amd" (Eigen's
+    AMD on the DOF graph) or "natural" (the disks' own order, for an order computed elsewhere:
+    renumber the packing's disks by it). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
     default: measured, it does not improve the residual here); ``refine`` steps of iterative
     refinement with long-double residuals (one by default: measured, it lowers the backward
     error up to tenfold on the stiff cases; a second step adds nothing). ``rel_tol``: the contact gap tolerance.
