@@ -179,12 +179,21 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   // Sub-arc boxes overlap: a stamp per disk makes each candidate count once per slide.
   if (++stamp_ == 0) std::fill(seen_.begin(), seen_.end(), 0u), stamp_ = 1;
   if (seen_.size() < disks_.size()) seen_.resize(disks_.size(), 0u);
+  // The whole remaining arc lies in this box (x and y are monotone on the quadrant): a disk
+  // whose contact circle misses the box cannot be met, and needs no trigonometry.
+  const Vec2 p_end = arc_point(b, reach, s, std::min(a_max, kHalfPi));
+  const double box_x0 = std::min(pos.x, p_end.x), box_x1 = std::max(pos.x, p_end.x);
+  const double box_y0 = std::min(pos.y, p_end.y), box_y1 = std::max(pos.y, p_end.y);
   auto consider = [&](int32_t id) {
     if (id == on || seen_[id] == stamp_) return;
     seen_[id] = stamp_;
     const Disk& d = disks_[id];
     const Vec2 c{d.x, d.y};
     const double reach_c = r + d.r;
+    const double ox = std::max({box_x0 - c.x, 0.0, c.x - box_x1});
+    const double oy = std::max({box_y0 - c.y, 0.0, c.y - box_y1});
+    const double lim = reach_c + 2.0 * tau;
+    if (ox * ox + oy * oy > lim * lim) return;
     const double bcx = c.x - b.x, bcy = c.y - b.y, far = reach + reach_c;
     if (bcx * bcx + bcy * bcy > far * far) return;  // C cannot meet the slide circle
     const double g0 = std::sqrt((pos.x - c.x) * (pos.x - c.x) + (pos.y - c.y) * (pos.y - c.y)) - reach_c;
