@@ -39,7 +39,7 @@ peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - base
 u_ref = ref.u.reshape(-1)
 def dev(u):
     return float(np.abs(u - u_ref).max() / np.abs(u_ref).max())
-for ordering in frame.ORDERINGS:
+for ordering in ("auto", "disk-amd", "nd", "amd"):
     times = []
     for _ in range(3):
         t = time.perf_counter(); res = frame.analyze(p, G=G, nu=NU, P=P, ordering=ordering); times.append(time.perf_counter() - t)
@@ -143,7 +143,7 @@ def main():
                 print("  ", lines[-1], flush=True)
     stiff = child(STIFF)
     lines.append("\n**Stiff and extreme cases** (load: self-weight + Fig. 12; SimplicialLDLT, "
-                 "disk-amd): backward error / relative residual / equilibrium error, without and "
+                 "the default ordering): backward error / relative residual / equilibrium error, without and "
                  "with diagonal scaling, after 0, 1 and 2 refinement steps.\n")
     lines.append("| case | pivot ratio | scaling | refine 0 | refine 1 | refine 2 |")
     lines.append("|---|---:|:---:|---|---|---|")
