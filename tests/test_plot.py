@@ -3,7 +3,6 @@ imports matplotlib unless it draws."""
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 import granpack

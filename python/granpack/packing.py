@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core, _validate
-from .gradation import Gradation, resolve
+from .gradation import resolve
 
 STOP_REASONS = ("floor", "wall", "perched", "cradled")
 FLOOR, LEFT_WALL, RIGHT_WALL, NO_SUPPORT = _core.FLOOR, _core.LEFT_WALL, _core.RIGHT_WALL, _core.NO_SUPPORT

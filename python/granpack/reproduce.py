@@ -232,7 +232,7 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
            f"Table 1 entry, from NumPy's PCG64 generator, in 10 bins: chi-square {rc['chi2']:.1f} "
            f"on {rc['dof']} degrees of freedom, p = {rc['p_value']:.2f}: {judged}.", "",
            "![Fig. 7](figures/fig7.png)", "",
-           f"---", f"Written by granpack in {time.perf_counter() - t_start:.1f} s."]
+           "---", f"Written by granpack in {time.perf_counter() - t_start:.1f} s."]
     steps.update()
     steps.close()
     out.mkdir(parents=True, exist_ok=True)
