@@ -47,7 +47,10 @@ def _sweep(args) -> int:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="granpack", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="granpack", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Random packings of disks by sequential deposition (Hakuno & Hirao, 1973).",
+        epilog=__doc__.split("\n\n", 1)[1])
     parser.add_argument("--version", action="version", version=f"granpack {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p_run = sub.add_parser("run", help="build a scene's packing and write its files")
