@@ -34,3 +34,22 @@ def test_same_seed_same_arrays():
     c = granpack.pack(5000, "G", r_max=0.01, theta=0.4, seed=43)
     assert a == b and np.array_equal(a.draws, b.draws)
     assert a != c
+
+
+def test_far_apart_drops_and_wide_boxes_stay_small():
+    """An extent of 10^8 disk diameters must not allocate a dense grid of that many columns."""
+    p = granpack.deposit([0.01, 0.01], [0.0, 1e8], walls=False)
+    np.testing.assert_allclose(p.centers, [[0.0, 0.01], [1e8, 0.01]])
+    rng = np.random.default_rng(4)
+    r = rng.uniform(0.005, 0.01, 300)
+    # two heaps 10^4 apart (10^6 cells of the small disks' grid: sparse columns); farther apart,
+    # double precision itself could not place disks of this size to 1e-9 of their radii
+    x = np.where(rng.random(300) < 0.5, 0.0, 1e4) + rng.uniform(-0.05, 0.05, 300)
+    heaps = granpack.deposit(r, x, theta=0.4, walls=False)
+    ref = granpack.oracle.deposit(r, x, theta=0.4, walls=False)
+    np.testing.assert_allclose(heaps.centers, ref.centers, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(heaps.supports, ref.supports)
+    check_invariants(heaps)
+    wide = granpack.pack(3000, "S", r_max=0.001, width=1e5, theta=0.4, seed=0)
+    check_invariants(wide)
+    assert len(wide.contacts()) >= wide.n

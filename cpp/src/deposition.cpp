@@ -104,19 +104,20 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
     for (int64_t k = 0; k <= 2 * std::max(c_mid - c_lo, c_hi - c_mid); ++k) {
       const int64_t c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
       if (c < c_lo || c > c_hi) continue;
-      const double top = L.top[c - L.col0];
+      const GridColumn* col = L.column(c);
+      if (!col) continue;
+      const double top = col->top;
       if (top == -kInf || top + r < best - tau) continue;  // a landing here is at most top + r
       const double edge = std::max({0.0, c * L.h - x, x - (c + 1) * L.h});
       if (edge >= reach) continue;
       const double rise = std::sqrt((reach - edge) * (reach + edge));  // max landing above a centre
-      const std::vector<int32_t>& col = L.cols[c - L.col0];
       // Centres in this column lie at most top - r_min high.
       const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top - L.r_min, y0 + tau)),
-                                               static_cast<int64_t>(col.size()) - 1);
+                                               static_cast<int64_t>(col->rows.size()) - 1);
       for (int64_t row = row_hi; row >= 0; --row) {
         // Centres in this row lie below (row + 1) h (a relative 1e-9 covers rounding in row_of).
         if ((row + 1) * L.h * (1.0 + 1e-9) + rise < best - tau) break;
-        for (int32_t id = col[row]; id >= 0; id = grid_.next(id)) {
+        for (int32_t id = col->rows[row]; id >= 0; id = grid_.next(id)) {
           if (id == exclude) continue;
           const Disk& d = disks_[id];
           const Vec2 b{d.x, d.y};

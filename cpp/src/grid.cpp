@@ -11,7 +11,7 @@ constexpr int kMaxLevels = 60;
 }
 
 DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi, const double* radii, size_t n)
-    : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi), octave_level_(kMaxLevels) {
+    : r_big_(r_big), x_lo_(x_lo), x_hi_(x_hi), octave_level_(kMaxLevels), expected_(n) {
   std::vector<size_t> count(kMaxLevels, 0);
   for (size_t i = 0; i < n; ++i)
     if (radii[i] > 0.0) ++count[octave_of(radii[i])];
@@ -55,32 +55,34 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
     }
   }
   GridLevel& L = levels_[k];
-  if (L.cols.empty()) {
+  if (L.count == 0 && L.cols.empty() && L.by_col.empty()) {
     L.col0 = L.col_of(x_lo_);
-    const int64_t n = L.col_of(x_hi_) - L.col0 + 1;
-    L.cols.assign(static_cast<size_t>(std::max<int64_t>(n, 1)), {});
-    L.top.assign(L.cols.size(), -std::numeric_limits<double>::infinity());
+    const double span = std::max(0.0, (x_hi_ - x_lo_) * L.inv_h) + 1.0;
+    L.sparse = span > 4.0 * static_cast<double>(expected_) + 4096.0;
+    if (!L.sparse) L.cols.assign(static_cast<size_t>(L.col_of(x_hi_) - L.col0 + 1), {});
   }
-  // Walls off: disks can roll out of the hinted extent; grow the column range (amortised).
   const int64_t c = L.col_of(x);
-  if (c < L.col0) {
-    const int64_t grow = std::max<int64_t>(L.col0 - c, static_cast<int64_t>(L.cols.size()));
-    L.cols.insert(L.cols.begin(), static_cast<size_t>(grow), {});
-    L.top.insert(L.top.begin(), static_cast<size_t>(grow), -std::numeric_limits<double>::infinity());
-    L.col0 -= grow;
-  } else if (c >= L.col0 + static_cast<int64_t>(L.cols.size())) {
-    const int64_t need = c - L.col0 + 1;
-    const int64_t n = std::max<int64_t>(need, 2 * static_cast<int64_t>(L.cols.size()));
-    L.cols.resize(static_cast<size_t>(n));
-    L.top.resize(static_cast<size_t>(n), -std::numeric_limits<double>::infinity());
+  GridColumn* col;
+  if (L.sparse) {
+    col = &L.by_col[c];
+  } else {
+    // Walls off: disks can roll out of the hinted extent; grow the column range (amortised).
+    if (c < L.col0) {
+      const int64_t grow = std::max<int64_t>(L.col0 - c, static_cast<int64_t>(L.cols.size()));
+      L.cols.insert(L.cols.begin(), static_cast<size_t>(grow), {});
+      L.col0 -= grow;
+    } else if (c >= L.col0 + static_cast<int64_t>(L.cols.size())) {
+      const int64_t need = c - L.col0 + 1;
+      L.cols.resize(static_cast<size_t>(std::max<int64_t>(need, 2 * static_cast<int64_t>(L.cols.size()))));
+    }
+    col = &L.cols[static_cast<size_t>(c - L.col0)];
   }
-  std::vector<int32_t>& col = L.cols[c - L.col0];
   const int64_t row = L.row_of(y);
-  if (static_cast<int64_t>(col.size()) <= row) col.resize(static_cast<size_t>(row + 1), -1);
+  if (static_cast<int64_t>(col->rows.size()) <= row) col->rows.resize(static_cast<size_t>(row + 1), -1);
   if (static_cast<int32_t>(next_.size()) <= id) next_.resize(static_cast<size_t>(id) + 1, -1);
-  next_[id] = col[row];
-  col[row] = id;
-  L.top[c - L.col0] = std::max(L.top[c - L.col0], y + r);
+  next_[id] = col->rows[row];
+  col->rows[row] = id;
+  col->top = std::max(col->top, y + r);
   L.r_min = L.count == 0 ? r : std::min(L.r_min, r);
   ++L.count;
 }

@@ -6,18 +6,29 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <unordered_map>
 #include <vector>
 
 namespace granpack {
+
+struct GridColumn {
+  std::vector<int32_t> rows;  // rows[row] = head disk id of that cell, or -1
+  double top = -std::numeric_limits<double>::infinity();  // max(y + r) in the column
+};
 
 struct GridLevel {
   double r_bound = 0.0;  // every disk in this level has radius <= r_bound
   double r_min = 0.0;    // and >= r_min (the smallest inserted so far)
   double h = 0.0;        // cell size (>= 2 r_bound)
   double inv_h = 0.0;
-  int64_t col0 = 0;                          // grid column index of cols[0]
-  std::vector<std::vector<int32_t>> cols;    // cols[c][row] = head disk id, or -1
-  std::vector<double> top;                   // per column, max(y + r); -inf when empty
+  // Columns: a dense array from col0, or -- when the extent holds far more columns than there
+  // are disks (a very wide box, drops far apart on an open floor) -- a hash map, so memory
+  // stays proportional to the disks.
+  bool sparse = false;
+  int64_t col0 = 0;
+  std::vector<GridColumn> cols;
+  std::unordered_map<int64_t, GridColumn> by_col;
   int64_t count = 0;
 
   int64_t col_of(double x) const { return floor_int(x * inv_h); }
@@ -27,11 +38,21 @@ struct GridLevel {
     const int64_t i = static_cast<int64_t>(v);
     return i - (v < static_cast<double>(i));
   }
-  // Clamp a column range to the columns that exist; false if nothing is left.
+  // Narrow a column range to the columns that can exist; false if nothing is left.
   bool clamp_cols(int64_t& lo, int64_t& hi) const {
+    if (sparse) return lo <= hi;
     lo = std::max(lo, col0);
     hi = std::min(hi, col0 + static_cast<int64_t>(cols.size()) - 1);
     return lo <= hi;
+  }
+  // The column, or nullptr if it holds nothing yet.
+  const GridColumn* column(int64_t c) const {
+    if (!sparse) {
+      const int64_t k = c - col0;
+      return k >= 0 && k < static_cast<int64_t>(cols.size()) ? &cols[static_cast<size_t>(k)] : nullptr;
+    }
+    const auto it = by_col.find(c);
+    return it == by_col.end() ? nullptr : &it->second;
   }
 };
 
@@ -59,10 +80,11 @@ class DiskGrid {
       if (!L.clamp_cols(c_lo, c_hi)) continue;
       const int64_t r_lo = L.row_of(ylo - L.r_bound), r_hi = L.row_of(yhi + L.r_bound);
       for (int64_t c = c_lo; c <= c_hi; ++c) {
-        const std::vector<int32_t>& col = L.cols[c - L.col0];
-        const int64_t top_row = std::min<int64_t>(r_hi, static_cast<int64_t>(col.size()) - 1);
+        const GridColumn* col = L.column(c);
+        if (!col) continue;
+        const int64_t top_row = std::min<int64_t>(r_hi, static_cast<int64_t>(col->rows.size()) - 1);
         for (int64_t row = std::max<int64_t>(r_lo, 0); row <= top_row; ++row)
-          for (int32_t id = col[row]; id >= 0; id = next_[id]) f(id);
+          for (int32_t id = col->rows[row]; id >= 0; id = next_[id]) f(id);
       }
     }
   }
@@ -71,9 +93,10 @@ class DiskGrid {
   int octave_of(double r) const;
   int level_of(double r) const;
   double r_big_;
-  std::vector<int> octave_level_;  // octave -> level index (merged sparse octaves)
-  std::vector<double> cell_area_;  // per level: the area per disk expected, or 0
   double x_lo_, x_hi_;
+  std::vector<int> octave_level_;  // octave -> level index (merged sparse octaves)
+  size_t expected_ = 0;            // disks expected in all (for the dense/sparse choice)
+  std::vector<double> cell_area_;  // per level: the area per disk expected, or 0
   std::vector<GridLevel> levels_;
   std::vector<int32_t> next_;
 };
