@@ -30,10 +30,15 @@ def test_save_and_load(tmp_path, suffix):
     assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
 
 
-def test_empty_and_zero():
+def test_empty_and_zero(tmp_path):
     p = granpack.pack(0, "S", seed=0)
     assert p.n == 0 and p.height == 0.0
     assert granpack.deposit([], []).n == 0
+    for suffix in (".csv", ".npz"):
+        assert granpack.Packing.load(p.save(tmp_path / f"e{suffix}")) == p
+    assert len(p.contacts()) == 0
+    with pytest.raises(ValueError, match="no disks"):
+        granpack.frame.analyze(p, G=1.0, nu=0.3, P=1.0)
 
 
 def test_drop_window_and_no_walls():

@@ -160,6 +160,8 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     refine = _validate.integer("refine", refine, lo=0)
     if not isinstance(scaling, bool):
         raise ValueError(f"scaling must be True or False, got {scaling!r}")
+    if packing.n == 0:
+        raise ValueError("the packing has no disks: nothing to analyse")
     t0 = time.perf_counter()
     contacts = packing.contacts(rel_tol)
     t_contacts = time.perf_counter() - t0

@@ -147,7 +147,9 @@ class Packing:
             with open(path) as fh:
                 first = fh.readline()
             params = json.loads(first.split("params = ", 1)[1])
-            rows = np.loadtxt(path, delimiter=",", skiprows=3, dtype=str, ndmin=2)
+            with open(path) as fh:
+                lines = [ln for ln in fh.read().splitlines()[3:] if ln.strip()]
+            rows = np.array([ln.split(",") for ln in lines], dtype=str).reshape(-1, 6)
             code = np.array([STOP_REASONS.index(s) for s in rows[:, 3]], dtype=np.int8)
             return cls(rows[:, 0:2].astype(np.float64), rows[:, 2].astype(np.float64), code,
                        rows[:, 4:6].astype(np.int64), params)
