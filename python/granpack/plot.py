@@ -114,6 +114,8 @@ def force_network_figure(packing, result, *, quantity: str = "N", threshold: flo
     else:
         ax.add_collection(LineCollection(segs, linewidths=widths, colors="darkgreen", capstyle="butt"))
     loaded = np.flatnonzero(np.abs(r.loads[:, :2]).sum(1) > 0)
+    if loaded.size > 60:  # a readable sample of the load arrows on large packings
+        loaded = loaded[np.linspace(0, loaded.size - 1, 60).astype(int)]
     if loaded.size and loaded.size < p.n:  # external loads as arrows (not for self-weight)
         f = r.loads[loaded, :2]
         scale = 0.15 * (ax.get_xlim()[1] - ax.get_xlim()[0]) / np.abs(f).max()
