@@ -202,9 +202,9 @@ def random_check(draws, bins: int = 10) -> dict:
             "p_value": 0.5 * math.erfc(z / math.sqrt(2)), "n": int(u.size)}
 
 
-def summary(packing, window=None) -> dict:
+def summary(packing, window=None, contacts=None) -> dict:
     """Scalar measurements of a packing (for scenes, reports and sweeps)."""
-    c = packing.contacts()
+    c = packing.contacts() if contacts is None else contacts
     out = {"n": packing.n, "height": packing.height}
     try:
         v = void_ratio(packing, window)

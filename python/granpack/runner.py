@@ -71,8 +71,8 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
 
         t0 = time.perf_counter()
         window = scene.measure.get("window")
-        m = measure.summary(packing, window)
         c = packing.contacts()
+        m = measure.summary(packing, window, c)
         fab = measure.fabric(packing, c, bins=scene.measure.get("bins", 18))
         z = measure.coordination(packing, c)
         detail = {**m, "window_rule": measure.WINDOW_RULE if window is None else "given",
