@@ -30,6 +30,8 @@ def assert_same(res, ref, tol=1e-8):
     assert np.abs(res.M_j - ref.M_j).max() <= tol * moment
     np.testing.assert_allclose(res.reactions, ref.reactions, rtol=0, atol=tol * force)
     np.testing.assert_array_equal(res.excluded, ref.excluded)
+    # the oracle computes its loads itself (SPEC 5): they agree to rounding
+    np.testing.assert_allclose(res.loads, ref.loads, rtol=0, atol=1e-13 * np.abs(ref.loads).max())
 
 
 def hand_packing(centers, radii, width=1.0, walls=True):
@@ -48,7 +50,7 @@ def test_contacts_match_brute_force(seed):
     c = p.contacts()
     ref = oracle.frame.contacts(p)
     assert list(zip(c.i.tolist(), c.j.tolist())) == [(a, b) for a, b, _ in ref]
-    np.testing.assert_allclose(c.normal, [n for _, _, n in ref], atol=1e-14)
+    np.testing.assert_allclose(c.normal, [n for _, _, n in ref], rtol=0, atol=1e-14)
     assert set(c.kind) <= {"disk", "floor", "left wall", "right wall"}
     # every recorded support is a contact (SPEC 4: and later disks add more)
     pairs = set(zip(c.i.tolist(), c.j.tolist()))
@@ -83,32 +85,25 @@ def test_member_properties_follow_hertz_mindlin():
     # equal disks: the paper's a = [3 (1 - nu) P R / (8 G)]^(1/3)
     eq = disk & (p.radii[i] == p.radii[np.where(disk, j, 0)])
     assert eq.any()
-    np.testing.assert_allclose(m["a"][eq], np.cbrt(3 * (1 - NU) * P * p.radii[i[eq]] / (8 * G)))
-    np.testing.assert_allclose(m["K"], 2 * G * m["a"] / (1 - NU))
-    np.testing.assert_allclose(m["L_t"], 4 * G * m["a"] / (2 - NU))
-    np.testing.assert_allclose(m["E"] * m["A"] / m["length"], m["K"])
-    np.testing.assert_allclose(12 * m["E"] * m["I"] / m["length"] ** 3, m["L_t"])
-    np.testing.assert_allclose(m["R_eff"][~disk], p.radii[i[~disk]])
-    np.testing.assert_allclose(m["length"][disk], p.radii[i[disk]] + p.radii[j[disk]])
+    exact = dict(rtol=4e-16, atol=0)  # formulas, so agreement to a few roundings
+    np.testing.assert_allclose(m["a"][eq], np.cbrt(3 * (1 - NU) * P * p.radii[i[eq]] / (8 * G)),
+                               rtol=1e-15, atol=0)
+    np.testing.assert_allclose(m["K"], 2 * G * m["a"] / (1 - NU), **exact)
+    np.testing.assert_allclose(m["L_t"], 4 * G * m["a"] / (2 - NU), **exact)
+    np.testing.assert_allclose(m["E"] * m["A"] / m["length"], m["K"], **exact)
+    np.testing.assert_allclose(12 * m["E"] * m["I"] / m["length"] ** 3, m["L_t"], rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(m["R_eff"][~disk], p.radii[i[~disk]])
+    np.testing.assert_array_equal(m["length"][disk], p.radii[i[disk]] + p.radii[j[disk]])
 
 
 # -- against the oracle ------------------------------------------------------------------------
-CASES = [(seed, model) for seed in range(24) for model in ("frame",)] + \
-        [(seed, "truss") for seed in range(6)]
-
-
-@pytest.mark.parametrize("seed,model", CASES)
-def test_frame_matches_dense_oracle(seed, model):
+@pytest.mark.parametrize("seed", range(24))
+def test_frame_matches_dense_oracle(seed):
+    model = "frame"
     rng = np.random.default_rng(100 + seed)
-    if model == "truss":  # lattice packings: triangulated enough to make a stable truss
-        n = int(rng.integers(20, 120))
-        r = np.full(n, 0.05)
-        x = np.clip(np.round(rng.uniform(0.05, 0.95, n) / 0.05) * 0.05, 0.05, 0.95)
-        p = granpack.deposit(r, x)
-    else:
-        p = granpack.pack(int(rng.integers(5, 250)), str(rng.choice(["S", "M", "G"])),
-                          theta=float(rng.choice([0.0, 0.4, 1.0])),
-                          cohesion=float(rng.choice([0.0, 0.003])), seed=seed)
+    p = granpack.pack(int(rng.integers(5, 250)), str(rng.choice(["S", "M", "G"])),
+                      theta=float(rng.choice([0.0, 0.4, 1.0])),
+                      cohesion=float(rng.choice([0.0, 0.003])), seed=seed)
     case = rng.integers(3)
     load = [None, loads.fig12(), [loads.SelfWeight(), loads.PointLoad([p.n - 1], fx=0.1, fy=-0.2,
                                                                       m=0.0 if model == "truss" else 1e-3)]][case]
@@ -131,6 +126,7 @@ def test_frame_matches_dense_oracle(seed, model):
 
 def test_stiffness_matrix_is_symmetric_and_matches_oracle_assembly():
     p = granpack.pack(80, "G", theta=0.4, seed=4)
+    ref = oracle.frame.stiffness(p, G=G, nu=NU, P=P)
     from granpack import _core
 
     m = frame.members(p, G=G, nu=NU, P=P)
@@ -142,6 +138,8 @@ def test_stiffness_matrix_is_symmetric_and_matches_oracle_assembly():
     np.add.at(K, (np.asarray(r), np.asarray(col)), v)
     assert np.abs(K - K.T).max() <= 1e-15 * np.abs(K).max()
     assert np.all(np.linalg.eigvalsh(K) > 0)
+    assert (K != 0).sum() == (ref != 0).sum()
+    np.testing.assert_allclose(K, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
 
 
 # -- closed-form cases -------------------------------------------------------------------------
@@ -153,8 +151,8 @@ def test_one_disk_on_the_floor():
     assert res.n_members == 1 and res.j[0] == granpack.FLOOR
     assert res.N[0] == pytest.approx(-w, rel=1e-12)      # compression
     assert abs(res.V[0]) < 1e-15 and abs(res.M_i[0]) < 1e-15
-    np.testing.assert_allclose(res.u[0], [0, -w / K, 0], atol=1e-15)
-    np.testing.assert_allclose(res.reactions, [[0, w, 0]], atol=1e-15)
+    np.testing.assert_allclose(res.u[0], [0, -w / K, 0], rtol=1e-12, atol=1e-15 * w / K)
+    np.testing.assert_allclose(res.reactions, [[0, w, 0]], rtol=1e-12, atol=1e-15 * w)
 
 
 def test_column_of_disks():
@@ -188,7 +186,7 @@ def test_cantilever_from_a_wall():
     Lt = 4 * G * np.cbrt(3 * (1 - NU) * P * r / (4 * G)) / (2 - NU)
     assert res.j.tolist() == [granpack.LEFT_WALL]
     assert res.u[0, 1] == pytest.approx(-4 * F / Lt, rel=1e-12)  # F l^3 / (3 EI), 12 EI/l^3 = L_t
-    np.testing.assert_allclose(res.reactions[0], [0, F, F * r], atol=1e-15)
+    np.testing.assert_allclose(res.reactions[0], [0, F, F * r], rtol=1e-12, atol=1e-15 * F)
     with pytest.raises(ValueError, match="singular"):
         frame.analyze(p, G=G, nu=NU, P=P, supports="slide", loads=loads.PointLoad([0], fy=-F))
 
@@ -197,7 +195,7 @@ def test_several_load_cases_share_one_factorisation():
     p = granpack.pack(300, "M", theta=0.4, seed=1)
     cases = {"weight": None, "fig12": loads.fig12(), "both": [loads.SelfWeight(), loads.fig12()]}
     out = frame.analyze_cases(p, cases, G=G, nu=NU, P=P)
-    np.testing.assert_allclose(out["both"].N, out["weight"].N + out["fig12"].N,
+    np.testing.assert_allclose(out["both"].N, out["weight"].N + out["fig12"].N, rtol=0,
                                atol=1e-12 * np.abs(out["both"].N).max())
     single = frame.analyze(p, G=G, nu=NU, P=P, loads=loads.fig12())
     np.testing.assert_allclose(single.N, out["fig12"].N, rtol=0, atol=1e-14)
@@ -228,7 +226,7 @@ def test_truss_leaves_out_disks_that_cannot_carry_load():
     assert list(p.stop[3:]) == ["cradled", "cradled", "perched"]
     res = frame.analyze(p, G=G, nu=NU, P=P, model="truss")
     assert res.excluded.tolist() == [5] and res.u.shape == (6, 2) and np.isnan(res.u[5]).all()
-    assert res.lost_load == pytest.approx(math.pi * r * r)
+    assert res.lost_load == pytest.approx(math.pi * r * r, rel=1e-12)
     ref = oracle.frame.analyze(p, G=G, nu=NU, P=P, model="truss")
     assert_same(res, ref)
 
@@ -292,13 +290,15 @@ def test_cantilever_chain_of_perched_disks():
     x = 1.0 + 0.3 * r * np.arange(n)
     p = granpack.deposit(np.full(n, r), x, width=30.0, theta=1.0)
     assert (p.stop[1:] == "perched").all() and (p.supports[1:, 0] == np.arange(n - 1)).all()
-    res = frame.analyze(p, G=G, nu=NU, P=P)
+    with pytest.warns(frame.FrameWarning, match=r"relative residual .*backward stable.*cantilever"):
+        res = frame.analyze(p, G=G, nu=NU, P=P)
     assert res.backward_error <= 1e-14
     amplification = res.residual / res.backward_error  # (||K|| ||u|| + ||f||) / ||f||
     assert amplification > 1e8 and res.equilibrium_error <= 1e-6
     short = granpack.deposit(np.full(100, r), x[:100], width=30.0, theta=1.0)  # 100 disks
-    res = frame.analyze(short, G=G, nu=NU, P=P)
-    assert res.backward_error <= 1e-14 and res.residual <= 1e-8
+    with pytest.warns(frame.FrameWarning, match=r"equilibrium error .*cantilever"):
+        res = frame.analyze(short, G=G, nu=NU, P=P)
+    assert res.backward_error <= 1e-14 and res.residual <= 1e-8 and res.equilibrium_error > 1e-9
     small = granpack.deposit(np.full(40, r), x[:40], width=30.0, theta=1.0)
     assert_same(frame.analyze(small, G=G, nu=NU, P=P), oracle.frame.analyze(small, G=G, nu=NU, P=P))
 

@@ -1,4 +1,5 @@
-// Thin binding of the frame analysis: a factor-once, solve-many Frame object.
+// Thin binding of the frame analysis: a factor-once, solve-many Frame object. The GIL is
+// released while C++ works; Ctrl-C is polled at the core's safe points (see KeepGoing).
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -14,20 +15,43 @@ using granpack::FrameModel;
 
 namespace {
 
-FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const In<int64_t>& i,
+// Polls Ctrl-C for the core; after an interrupt, rethrow() raises the pending KeyboardInterrupt.
+struct SignalHook {
+  bool interrupted = false;
+  granpack::KeepGoing hook() {
+    return [this] {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) interrupted = true;
+      return !interrupted;
+    };
+  }
+};
+
+template <class F>
+auto interruptible(F&& work) {
+  SignalHook s;
+  try {
+    py::gil_scoped_release release;
+    return work(s.hook());
+  } catch (const granpack::Interrupted&) {
+    if (s.interrupted) throw py::error_already_set();
+    throw;
+  }
+}
+
+FrameModel model(int64_t n_nodes, const In<double>& x, const In<double>& y, const In<int64_t>& i,
                  const In<int64_t>& j, const In<double>& nx, const In<double>& ny,
                  const In<double>& length, const In<double>& K, const In<double>& L_t,
                  const In<uint8_t>& axial_only, bool truss, const std::string& ordering,
-                 bool scaling, int refine) {
+                 bool scaling, int64_t refine) {
+  if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0, got " + std::to_string(n_nodes));
+  if (refine < 0 || refine > granpack::kMaxRefine)
+    throw std::invalid_argument("refine must be in [0, " + std::to_string(granpack::kMaxRefine) +
+                                "], got " + std::to_string(refine));
   FrameModel m;
-  m.n_nodes = n_nodes;
+  m.n_nodes = static_cast<size_t>(n_nodes);
   m.x = to_vector(x), m.y = to_vector(y), m.i = to_vector(i), m.j = to_vector(j), m.nx = to_vector(nx), m.ny = to_vector(ny);
   m.length = to_vector(length), m.K = to_vector(K), m.L_t = to_vector(L_t), m.axial_only = to_vector(axial_only);
-  const size_t e = m.i.size();
-  if (m.x.size() != n_nodes || m.y.size() != n_nodes || m.j.size() != e || m.nx.size() != e ||
-      m.ny.size() != e || m.length.size() != e || m.K.size() != e || m.L_t.size() != e ||
-      m.axial_only.size() != e)
-    throw std::invalid_argument("frame arrays have inconsistent lengths");
   m.truss = truss;
   if (ordering == "amd") m.ordering = granpack::Ordering::Amd;
   else if (ordering == "disk-amd") m.ordering = granpack::Ordering::DiskAmd;
@@ -36,7 +60,7 @@ FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const
   else if (ordering == "natural") m.ordering = granpack::Ordering::Natural;
   else throw std::invalid_argument("ordering must be 'auto', 'disk-amd', 'nd', 'amd' or 'natural', got '" + ordering + "'");
   m.scaling = scaling;
-  m.refine = refine;
+  m.refine = static_cast<int>(refine);
   return m;
 }
 
@@ -57,34 +81,34 @@ void bind_frame(py::module_& m) {
     const auto s = granpack::hertz_mindlin(G, nu, P, r);
     return py::make_tuple(s.a, s.K, s.L_t);
   });
-  m.def("prune_truss", [](size_t n, const In<double>& x, const In<double>& y, const In<int64_t>& i,
+  m.def("prune_truss", [](int64_t n, const In<double>& x, const In<double>& y, const In<int64_t>& i,
                           const In<int64_t>& j, const In<double>& nx, const In<double>& ny) {
     const size_t e = static_cast<size_t>(i.size());
     std::vector<double> zeros(e, 0.0);
     std::vector<uint8_t> ones(e, 1);
+    if (n < 0) throw std::invalid_argument("n must be >= 0, got " + std::to_string(n));
     FrameModel fm;
-    fm.n_nodes = n, fm.x = to_vector(x), fm.y = to_vector(y), fm.i = to_vector(i), fm.j = to_vector(j);
+    fm.n_nodes = static_cast<size_t>(n), fm.x = to_vector(x), fm.y = to_vector(y), fm.i = to_vector(i), fm.j = to_vector(j);
     fm.nx = to_vector(nx), fm.ny = to_vector(ny), fm.length = zeros, fm.K = zeros, fm.L_t = zeros;
     fm.axial_only = ones, fm.truss = true;
     // Members are identified by (i, j): return the removed nodes and the kept member mask.
     FrameModel before = fm;
     const std::vector<int64_t> gone = granpack::prune_truss(fm);
-    std::vector<uint8_t> dead(n, 0);
+    std::vector<uint8_t> dead(fm.n_nodes, 0);
     for (int64_t g : gone) dead[g] = 1;
     std::vector<uint8_t> keep(e);
     for (size_t k = 0; k < e; ++k) keep[k] = !dead[before.i[k]] && (before.j[k] < 0 || !dead[before.j[k]]);
     return py::make_tuple(gone, keep);
   });
   py::class_<Frame>(m, "Frame")
-      .def(py::init([](size_t n, const In<double>& x, const In<double>& y, const In<int64_t>& i,
+      .def(py::init([](int64_t n, const In<double>& x, const In<double>& y, const In<int64_t>& i,
                        const In<int64_t>& j, const In<double>& nx, const In<double>& ny,
                        const In<double>& length, const In<double>& K, const In<double>& L_t,
                        const In<uint8_t>& axial_only, bool truss, const std::string& ordering,
-                       bool scaling, int refine) {
+                       bool scaling, int64_t refine) {
              FrameModel fm = model(n, x, y, i, j, nx, ny, length, K, L_t, axial_only, truss,
                                    ordering, scaling, refine);
-             py::gil_scoped_release release;
-             return new Frame(std::move(fm));
+             return interruptible([&](const granpack::KeepGoing& go) { return new Frame(std::move(fm), go); });
            }),
            py::arg("n_nodes"), py::arg("x"), py::arg("y"), py::arg("i"), py::arg("j"), py::arg("nx"),
            py::arg("ny"), py::arg("length"), py::arg("K"), py::arg("L_t"), py::arg("axial_only"),
@@ -101,11 +125,7 @@ void bind_frame(py::module_& m) {
       })
       .def("solve", [](const Frame& f, const Eigen::MatrixXd& loads) {
         std::vector<granpack::SolveReport> rep;
-        Eigen::MatrixXd u;
-        {
-          py::gil_scoped_release release;
-          u = f.solve(loads, &rep);
-        }
+        Eigen::MatrixXd u = interruptible([&](const granpack::KeepGoing& go) { return f.solve(loads, &rep, go); });
         return py::make_tuple(u, reports_dict(rep));
       }, "Displacements for each column of loads (dofs x cases).")
       .def("forces", [](const Frame& f, const Eigen::VectorXd& u) {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -185,11 +186,54 @@ Eigen::VectorXd residual(const SpMat& K, const Eigen::VectorXd& x, const Eigen::
 }  // namespace
 
 ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff) {
-  const double a = std::cbrt(3.0 * (1.0 - nu) * P * r_eff / (4.0 * G));
-  return {a, 2.0 * G * a / (1.0 - nu), 4.0 * G * a / (2.0 - nu)};
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string(name) + " must be positive and finite, got " + fmt(v));
+  };
+  positive("G", G), positive("P", P), positive("r_eff", r_eff);
+  if (!(nu > -1.0 && nu <= 0.5)) throw std::invalid_argument("nu must be in (-1, 0.5], got " + fmt(nu));
+  const double pr = P * r_eff, x = 3.0 * (1.0 - nu) * pr / (4.0 * G);
+  const double a = std::cbrt(x), K = 2.0 * G * a / (1.0 - nu), L_t = 4.0 * G * a / (2.0 - nu);
+  auto normal = [](double v) { return std::isfinite(v) && std::fabs(v) >= 2.2250738585072014e-308; };
+  if (!normal(pr)) throw std::domain_error("P * r_eff = " + fmt(pr) + " is outside double precision");
+  if (!normal(x)) throw std::domain_error("3 (1 - nu) P r_eff / (4 G) = " + fmt(x) + " is outside double precision");
+  if (!normal(K) || !normal(L_t)) throw std::domain_error("G * a = " + fmt(G * a) + " is outside double precision");
+  return {a, K, L_t};
 }
 
-std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
+void check_model(const FrameModel& m, bool with_stiffness) {
+  const size_t e = m.members();
+  auto bad = [](const std::string& what) { throw std::invalid_argument("frame model: " + what); };
+  if (m.n_nodes == 0) bad("no nodes");
+  if (m.x.size() != m.n_nodes || m.y.size() != m.n_nodes) bad("x and y must hold one value per node");
+  if (m.j.size() != e || m.nx.size() != e || m.ny.size() != e ||
+      (with_stiffness && (m.length.size() != e || m.K.size() != e || m.L_t.size() != e || m.axial_only.size() != e)))
+    bad("member arrays have inconsistent lengths");
+  if (m.refine < 0 || m.refine > kMaxRefine)
+    bad("refine must be in [0, " + std::to_string(kMaxRefine) + "], got " + std::to_string(m.refine));
+  for (size_t k = 0; k < m.n_nodes; ++k)
+    if (!std::isfinite(m.x[k]) || !std::isfinite(m.y[k]))
+      bad("node " + std::to_string(k) + " has a non-finite position (" + fmt(m.x[k]) + ", " + fmt(m.y[k]) + ")");
+  const auto n = static_cast<int64_t>(m.n_nodes);
+  for (size_t k = 0; k < e; ++k) {
+    const std::string id = "member " + std::to_string(k);
+    if (m.i[k] < 0 || m.i[k] >= n || m.j[k] >= n || m.j[k] == m.i[k])
+      bad(id + " joins nodes " + std::to_string(m.i[k]) + " and " + std::to_string(m.j[k]) +
+          " (nodes are 0.." + std::to_string(n - 1) + ", a support is j < 0)");
+    const double h = std::sqrt(m.nx[k] * m.nx[k] + m.ny[k] * m.ny[k]);
+    if (!(std::fabs(h - 1.0) <= 1e-6)) bad(id + " has a direction of length " + fmt(h) + ", not a unit vector");
+    if (!with_stiffness) continue;
+    const double l = m.length[k], K = m.K[k], Lt = m.L_t[k];
+    if (!(l > 0.0) || !std::isfinite(l)) bad(id + " has length " + fmt(l));
+    if (!(K > 0.0) || !std::isfinite(K)) bad(id + " has axial stiffness " + fmt(K));
+    if (!(Lt >= 0.0) || !std::isfinite(Lt)) bad(id + " has transverse stiffness " + fmt(Lt));
+    if (!std::isfinite(Lt * l * l) || !std::isfinite(Lt * l))
+      bad(id + ": L_t * length^2 = " + fmt(Lt * l * l) + " overflows double precision");
+  }
+}
+
+namespace {
+std::vector<int64_t> unsupported(const FrameModel& m) {
   const int64_t ground = static_cast<int64_t>(m.n_nodes);
   Dsu dsu(m.n_nodes + 1);
   for (size_t e = 0; e < m.members(); ++e) dsu.unite(m.i[e], m.j[e] >= 0 ? m.j[e] : ground);
@@ -198,8 +242,15 @@ std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
     if (dsu.find(k) != dsu.find(ground)) bad.push_back(static_cast<int64_t>(k));
   return bad;
 }
+}  // namespace
+
+std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
+  check_model(m, false);
+  return unsupported(m);
+}
 
 std::vector<int64_t> prune_truss(FrameModel& m) {
+  check_model(m, false);
   const size_t n = m.n_nodes;
   std::vector<std::vector<size_t>> at(n);
   for (size_t e = 0; e < m.members(); ++e) {
@@ -276,11 +327,12 @@ int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
 
 }  // namespace
 
-std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
+namespace {
+std::vector<int64_t> order_of(const FrameModel& m, Ordering how) {
   const size_t n = m.n_nodes;
   std::vector<int64_t> order;
   if (how == Ordering::Auto) {  // the less fill of the two, predicted on the node graph
-    std::vector<int64_t> a = order_nodes(m, Ordering::DiskAmd), b = order_nodes(m, Ordering::NestedDissection);
+    std::vector<int64_t> a = order_of(m, Ordering::DiskAmd), b = order_of(m, Ordering::NestedDissection);
     return node_fill(m, a) <= node_fill(m, b) ? a : b;
   }
   if (how == Ordering::NestedDissection) {
@@ -308,6 +360,12 @@ std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
   order.resize(n);
   std::iota(order.begin(), order.end(), 0);
   return order;
+}
+}  // namespace
+
+std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
+  check_model(m, false);
+  return order_of(m, how);
 }
 
 struct Frame::Impl {
@@ -348,12 +406,13 @@ int64_t Frame::factor_nonzeros() const {
                         : impl_->natural.matrixL().nestedExpression().nonZeros();
 }
 
-Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
+Frame::Frame(FrameModel model, const KeepGoing& keep_going) : model_(std::move(model)), impl_(new Impl) {
   const FrameModel& m = model_;
-  for (size_t e = 0; e < m.members(); ++e)
-    if (m.i[e] < 0 || m.i[e] >= static_cast<int64_t>(m.n_nodes) || m.j[e] >= static_cast<int64_t>(m.n_nodes))
-      throw std::invalid_argument("member " + std::to_string(e) + " joins unknown nodes");
-  const std::vector<int64_t> loose = unsupported_nodes(m);
+  check_model(m, true);
+  auto poll = [&] {
+    if (keep_going && !keep_going()) throw Interrupted();
+  };
+  const std::vector<int64_t> loose = unsupported(m);
   if (!loose.empty())
     throw std::domain_error("disks not connected to any support through contacts: " + list_ids(loose) +
                             " (rattlers or a gap tolerance too small); the stiffness matrix "
@@ -362,7 +421,8 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   const Eigen::Index ndof = dofs();
   auto t0 = Clock::now();
   impl_->use_amd = m.ordering == Ordering::Amd;
-  const std::vector<int64_t> order = order_nodes(m, m.ordering);
+  const std::vector<int64_t> order = order_of(m, m.ordering);
+  poll();
   impl_->pos.assign(m.n_nodes, 0);
   for (size_t k = 0; k < order.size(); ++k) impl_->pos[order[k]] = static_cast<int64_t>(k);
   const double t_order = since(t0);
@@ -403,6 +463,9 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
       for (SpMat::InnerIterator it(Kp, c); it; ++it) rows[it.row()] += std::fabs(it.value());
     norm_inf_ = rows.maxCoeff();
   }
+  if (!std::isfinite(norm_inf_))
+    throw std::domain_error("the stiffness matrix overflows double precision (||K||_inf = " + fmt(norm_inf_) + ")");
+  poll();
   impl_->scale = m.scaling ? Eigen::VectorXd(diag.cwiseSqrt().cwiseInverse()) : Eigen::VectorXd::Ones(ndof);
   SpMat Ks = m.scaling ? SpMat(impl_->scale.asDiagonal() * Kp * impl_->scale.asDiagonal()) : Kp;
   t_assemble = since(t0);
@@ -413,6 +476,7 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   auto factor = [&](auto& solver) {
     solver.analyzePattern(Ks);
     t_analyse = t_order + since(t0);
+    poll();
     t0 = Clock::now();
     solver.factorize(Ks);
     t_factor = since(t0);
@@ -440,26 +504,43 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
                             " (likely a mechanism or a near-tangent contact chain)");
 }
 
-Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports) const {
+Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports,
+                             const KeepGoing& keep_going) const {
   const int d = dof_per_node();
   const Eigen::Index ndof = dofs();
-  if (f.rows() != ndof) throw std::invalid_argument("load vector has the wrong length");
+  if (f.rows() != ndof)
+    throw std::invalid_argument("load vector has " + std::to_string(f.rows()) + " rows, the frame " +
+                                std::to_string(ndof) + " degrees of freedom");
+  for (Eigen::Index c = 0; c < f.cols(); ++c)
+    for (Eigen::Index k = 0; k < ndof; ++k)
+      if (!std::isfinite(f(k, c)))
+        throw std::invalid_argument("load vector: entry " + std::to_string(k) + " of case " +
+                                    std::to_string(c) + " is " + fmt(f(k, c)));
+  auto poll = [&] {
+    if (keep_going && !keep_going()) throw Interrupted();
+  };
   Eigen::MatrixXd u(ndof, f.cols());
   if (reports) reports->assign(static_cast<size_t>(f.cols()), {});
   for (Eigen::Index c = 0; c < f.cols(); ++c) {
     Eigen::VectorXd b(ndof);
     for (size_t k = 0; k < model_.n_nodes; ++k)
       for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f(static_cast<Eigen::Index>(k) * d + p, c);
+    poll();
     Eigen::VectorXd x = impl_->solve1(b);
     auto measure = [&](const Eigen::VectorXd& xx, double& res, double& bwd) {
-      const double rn = residual(impl_->Kp, xx, b).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
-      res = bn > 0 ? rn / bn : rn;
-      const double den = norm_inf_ * xx.lpNorm<Eigen::Infinity>() + bn;
-      bwd = den > 0 ? rn / den : 0.0;
+      // long double: ||K|| ||u|| may overflow double while the ratio is fine
+      const long double rn = residual(impl_->Kp, xx, b).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
+      res = static_cast<double>(bn > 0 ? rn / bn : rn);
+      const long double den = static_cast<long double>(norm_inf_) * xx.lpNorm<Eigen::Infinity>() + bn;
+      bwd = static_cast<double>(den > 0 ? rn / den : 0.0L);
+      if (!xx.allFinite()) res = bwd = std::numeric_limits<double>::quiet_NaN();
     };
     SolveReport rep;
     measure(x, rep.residual_unrefined, rep.backward_error_unrefined);
-    for (int it = 0; it < model_.refine; ++it) x += impl_->solve1(residual(impl_->Kp, x, b));
+    for (int it = 0; it < model_.refine; ++it) {
+      poll();
+      x += impl_->solve1(residual(impl_->Kp, x, b));
+    }
     measure(x, rep.residual, rep.backward_error);
     if (reports) (*reports)[static_cast<size_t>(c)] = rep;
     for (size_t k = 0; k < model_.n_nodes; ++k)
@@ -471,6 +552,10 @@ Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>*
 Frame::Iterative Frame::solve_cg(const Eigen::VectorXd& f, double tol, int max_iter,
                                  bool incomplete_cholesky) const {
   const int d = dof_per_node();
+  if (f.size() != dofs() || !f.allFinite())
+    throw std::invalid_argument("solve_cg: the load vector must be finite with one entry per degree of freedom");
+  if (!(tol > 0.0) || !std::isfinite(tol) || max_iter < 1)
+    throw std::invalid_argument("solve_cg: tol must be positive and finite, max_iter >= 1");
   Eigen::VectorXd b(dofs());
   for (size_t k = 0; k < model_.n_nodes; ++k)
     for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f[static_cast<Eigen::Index>(k) * d + p];
@@ -501,6 +586,9 @@ MemberForces Frame::forces(const Eigen::VectorXd& u) const {
   const FrameModel& m = model_;
   const int d = dof_per_node();
   const Eigen::Index nm = static_cast<Eigen::Index>(m.members());
+  if (u.size() != dofs())
+    throw std::invalid_argument("displacement vector has " + std::to_string(u.size()) + " entries, the frame " +
+                                std::to_string(dofs()) + " degrees of freedom");
   MemberForces out;
   out.N.resize(nm), out.V.resize(nm), out.M_i.resize(nm), out.M_j.resize(nm);
   out.reactions = Eigen::MatrixXd::Zero(nm, 3);

@@ -32,10 +32,16 @@ from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, f
 
 ORDERINGS = ("auto", "disk-amd", "nd", "amd", "natural")
 PIVOT_WARN = 1e7
+MAX_REFINE = 10  # = kMaxRefine in the core: a second step already adds nothing (measured)
+# The accuracy goals every solve is checked against (README, "Frame analysis"): above any of
+# them a FrameWarning names the likely cause.
+RESIDUAL_GOAL, BACKWARD_GOAL, EQUILIBRIUM_GOAL = 1e-8, 1e-14, 1e-9
+_TINY = np.finfo(np.float64).tiny
 
 
 class FrameWarning(UserWarning):
-    """The factorisation succeeded but the pivots say the frame is close to singular."""
+    """The analysis finished but may be inaccurate: a pivot ratio above 1e7, or a residual,
+    backward error or equilibrium error above its goal (the message names the likely cause)."""
 
 
 @dataclass
@@ -90,7 +96,11 @@ class FrameResult:
 def _check(G, nu, P, supports, model, ordering, n_contacts):
     G = _validate.real("G", G, lo=0, lo_open=True)
     nu = _validate.real("nu", nu, lo=-1, hi=0.5, lo_open=True)
-    P = np.asarray(P, dtype=np.float64)
+    try:
+        P = np.asarray(P, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"P must be a positive number or an array of one force per contact, "
+                         f"got {P!r:.80}") from None
     if P.ndim == 0:
         P = np.full(n_contacts, float(P))
     if P.shape != (n_contacts,):
@@ -117,13 +127,39 @@ def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
     ri, rj = r[c.i], r[np.where(disk, c.j, 0)]
     r_eff = np.where(disk, ri * rj / (ri + rj), ri)  # R* = r against a wall or the floor
     length = np.where(disk, ri + rj, ri)
-    a = np.cbrt(3 * (1 - nu) * P * r_eff / (4 * G))
-    K = 2 * G * a / (1 - nu)
-    L_t = 4 * G * a / (2 - nu)
-    E = 2 * G * (1 + nu)
+    with np.errstate(all="ignore"):  # every step is checked below, naming what left the range
+        pr = P * r_eff  # constants applied last, so only a real overflow of a product fails
+        x = 0.75 * (1 - nu) * pr / G
+        a = np.cbrt(x)
+        Ga = G * a
+        K = 2 / (1 - nu) * Ga
+        L_t = 4 / (2 - nu) * Ga
+        E = 2 * G * (1 + nu)
+        entry = L_t * length**2  # the largest entry of a member's stiffness (rotation)
+        A, I = K * length / E, L_t * length**3 / (12 * E)
+    for name, v in (("P * R*", pr), ("3 (1 - nu) P R* / (4 G)", x), ("G * a", Ga),
+                    ("K = 2 G a / (1 - nu)", K),
+                    ("L_t = 4 G a / (2 - nu)", L_t), ("L_t * length^2", entry), ("E", E),
+                    ("A = K length / E", A), ("I = L_t length^3 / (12 E)", I)):
+        _in_range(name, v, c, G, nu, P)
     return {"contacts": c, "i": c.i, "j": c.j, "normal": c.normal, "length": length,
             "R_eff": r_eff, "a": a, "K": K, "L_t": L_t, "E": np.full(K.size, E),
-            "A": K * length / E, "I": L_t * length**3 / (12 * E)}
+            "A": A, "I": I}
+
+
+def _in_range(name, v, c, G, nu, P):
+    """A ValueError naming the product that over- or underflowed, its contact and its inputs."""
+    v = np.atleast_1d(v)
+    bad = _validate.first_bad(~np.isfinite(v) | (np.abs(v) < _TINY))
+    if bad is None:
+        return
+    what = "overflows" if not np.isfinite(v[bad]) or abs(v[bad]) >= 1 else "underflows"
+    k = bad if v.size == P.size else 0
+    other = f"disk {int(c.j[k])}" if c.j[k] >= 0 else f"the {c.kind[k]}" if len(c) else ""
+    where = f" at contact {k} (disk {int(c.i[k])} and {other})" if len(c) else ""
+    raise ValueError(f"{name} {what} double precision{where}: {float(v[bad]):.3g} with G = {G:.3g}, "
+                     f"nu = {nu}, P = {float(P[k]):.3g}; choose units that bring G and P closer "
+                     f"to the disk sizes")
 
 
 def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="auto",
@@ -158,6 +194,9 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     if not isinstance(cases, dict) or not cases:
         raise ValueError(f"cases must be a non-empty dict of name -> loads, got {cases!r:.80}")
     refine = _validate.integer("refine", refine, lo=0)
+    if refine > MAX_REFINE:
+        raise ValueError(f"refine must be <= {MAX_REFINE} (a second step already adds nothing), "
+                         f"got {refine!r}")
     if not isinstance(scaling, bool):
         raise ValueError(f"scaling must be True or False, got {scaling!r}")
     if packing.n == 0:
@@ -205,7 +244,13 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     out = {}
     for col, name in enumerate(names):
         u = U[:, col]
+        _check_displacements(name, u, F[:, col], mem["K"][keep])
         force = frame.forces(u)
+        for key in ("N", "V", "M_i", "M_j", "reactions"):
+            if not np.all(np.isfinite(force[key])):
+                raise ValueError(f"load case {name!r}: member forces ({key}) overflow double "
+                                 f"precision: the loads (max |f| = {np.abs(F[:, col]).max():.3g}) "
+                                 f"are too large; choose smaller load units")
         sup = np.flatnonzero(jk < 0)
         reactions = force["reactions"][sup][:, :d]
         u_all = np.full((packing.n, d), np.nan)
@@ -226,28 +271,79 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
             timings={"contacts": t_contacts, **frame.timings,
                      "solve": (t_solve - t1) - sum(frame.timings.values())})
         res.equilibrium_error = equilibrium_error(packing, res)
+        _warn_inaccurate(name, res, frame, nodes, d, stacklevel=3)
         out[name] = res
     return out
 
 
+def _check_displacements(name, u, f, K):
+    """Non-finite or underflowed displacements are errors that say why."""
+    f_max = float(np.abs(f).max(initial=0.0))
+    if not np.all(np.isfinite(u)):
+        raise ValueError(f"load case {name!r}: displacements overflow double precision: loads up to "
+                         f"{f_max:.3g} against member stiffnesses down to {K.min():.3g} "
+                         f"(u ~ f / K); choose units with smaller loads or a larger G")
+    u_max = float(np.abs(u).max(initial=0.0))
+    if f_max > 0 and u_max < _TINY / np.finfo(np.float64).eps:  # their rounding is subnormal
+        raise ValueError(f"load case {name!r}: displacements underflow double precision (max |u| = "
+                         f"{u_max:.3g}, below {_TINY / np.finfo(np.float64).eps:.3g}): loads up to {f_max:.3g} against member stiffnesses up to "
+                         f"{K.max():.3g} (u ~ f / K); choose units with larger loads or a smaller G")
+
+
+def _warn_inaccurate(name, res, frame, nodes, d, stacklevel):
+    """A FrameWarning for each accuracy goal the solve missed, with the likely cause."""
+    missed = [f"{label} {value:.2g} (goal {goal:g})" for label, value, goal in (
+        ("backward error", res.backward_error, BACKWARD_GOAL),
+        ("relative residual", res.residual, RESIDUAL_GOAL),
+        ("equilibrium error", res.equilibrium_error, EQUILIBRIUM_GOAL)) if not value <= goal]
+    if not missed:
+        return
+    if not res.backward_error <= BACKWARD_GOAL:
+        cause = (f"the factorisation lost accuracy: the stiffness is ill-conditioned (pivot ratio "
+                 f"{frame.pivot_ratio:.3g} at disk {int(nodes[frame.worst_pivot_disk])}), likely a "
+                 f"near-mechanism or a near-tangent contact chain")
+    else:
+        amp = res.residual / max(res.backward_error, 1e-300)
+        far = int(np.nanargmax(np.abs(res.u[:, :2]).max(1)))
+        cause = (f"the solve is backward stable but the displacements are large against the loads "
+                 f"over the stiffness ((||K|| ||u|| + ||f||) / ||f|| ~ {amp:.2g}, largest at disk "
+                 f"{far}): a slender, cantilever-like part of the frame (e.g. a tall column or "
+                 f"chain of perched disks), where rounding u to double alone leaves this error")
+    warnings.warn(f"load case {name!r}: {', '.join(missed)}: {cause}", FrameWarning,
+                  stacklevel=stacklevel + 1)
+
+
 def equilibrium_error(packing, res: FrameResult) -> float:
-    """Relative imbalance of applied loads and reactions: forces and moments about the origin."""
+    """Relative imbalance of applied loads and reactions: the resultant force over the sum of
+    the forces' magnitudes, and the resultant moment (about the packing's mean centre) over the
+    sum of the magnitudes of its terms (x Fy, y Fx, M); the larger of the two. Forces are scaled by a power of two
+    first, so that loads near the top of double precision cannot overflow the sums."""
     keep = np.ones(packing.n, bool)
     keep[res.excluded] = False
-    c, f = packing.centers[keep], res.loads[keep]
+    origin = packing.centers.mean(0)
+    c, f = packing.centers[keep] - origin, res.loads[keep]
     d = res.reactions.shape[1]
     sup_i = res.i[res.support_member]
-    point = packing.centers[sup_i] + packing.radii[sup_i, None] * _support_normal(res.j[res.support_member])
+    point = (packing.centers[sup_i] - origin
+             + packing.radii[sup_i, None] * _support_normal(res.j[res.support_member]))
     R = res.reactions
+    big = max(float(np.abs(f).max(initial=0.0)), float(np.abs(R).max(initial=0.0)))
+    if not math.isfinite(big):
+        return math.nan
+    if big > 0:
+        s = math.ldexp(1.0, -math.frexp(big)[1])  # exact: a power of two
+        f, R = f * s, R * s
     fx, fy = f[:, 0].sum() + R[:, 0].sum(), f[:, 1].sum() + R[:, 1].sum()
-    m_loads = c[:, 0] * f[:, 1] - c[:, 1] * f[:, 0] + (f[:, 2] if d == 3 else 0.0)
-    m_react = point[:, 0] * R[:, 1] - point[:, 1] * R[:, 0] + (R[:, 2] if d == 3 else 0.0)
+    terms = [c[:, 0] * f[:, 1], -c[:, 1] * f[:, 0], point[:, 0] * R[:, 1], -point[:, 1] * R[:, 0]]
+    if d == 3:
+        terms += [f[:, 2], R[:, 2]]
+    moment = sum(float(t.sum()) for t in terms)
     scale_f = np.abs(f[:, :2]).sum() + np.abs(R[:, :2]).sum()
-    scale_m = np.abs(m_loads).sum() + np.abs(m_react).sum()
-    if scale_f == 0:
+    scale_m = sum(float(np.abs(t).sum()) for t in terms)
+    if scale_f == 0 and scale_m == 0:
         return 0.0
-    return float(max(math.hypot(fx, fy) / scale_f,
-                     abs(m_loads.sum() + m_react.sum()) / scale_m if scale_m > 0 else 0.0))
+    return float(max(math.hypot(fx, fy) / scale_f if scale_f > 0 else 0.0,
+                     abs(moment) / scale_m if scale_m > 0 else 0.0))
 
 
 def _support_normal(j):

@@ -101,7 +101,16 @@ class PointLoad(Load):
                              f"{packing.n} disks)")
         f = np.zeros((packing.n, 3))
         for col, name in enumerate(("fx", "fy", "m")):
-            v = np.broadcast_to(np.asarray(getattr(self, name), dtype=np.float64), ids.shape)
+            value = getattr(self, name)
+            try:
+                v = np.asarray(value, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be a number or an array of numbers, got "
+                                 f"{value!r:.80}") from None
+            if v.ndim > 1 or v.size not in (1, ids.size):
+                raise ValueError(f"{name} must be a number or one value per disk in disks "
+                                 f"({ids.size}), got shape {v.shape}")
+            v = np.broadcast_to(v.reshape(-1), ids.shape)
             if not np.all(np.isfinite(v)):
                 raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
             np.add.at(f[:, col], ids, v)
@@ -131,7 +140,8 @@ def nodal(packing, loads) -> np.ndarray:
     if isinstance(loads, Load):
         loads = [loads]
     if isinstance(loads, (list, tuple)) and loads and all(isinstance(x, Load) for x in loads):
-        f = sum(load.nodal(packing) for load in loads)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+            f = sum(load.nodal(packing) for load in loads)
     else:
         try:
             f = np.array(loads, dtype=np.float64)
@@ -141,5 +151,6 @@ def nodal(packing, loads) -> np.ndarray:
             raise ValueError("loads must be a Load, a list of Loads, None (self-weight) or an "
                              f"(N, 3) array with N = {packing.n}, got {str(loads)[:80]}")
     if not np.all(np.isfinite(f)):
-        raise ValueError("loads contain NaN or infinite values")
+        raise ValueError("loads contain NaN or infinite values (or overflow double precision "
+                         "when added up)")
     return f

@@ -4,16 +4,29 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace granpack {
 
+// Long calls poll a hook at safe points (between phases, refinement steps, load cases); a hook
+// returning false stops the call with Interrupted (the binding turns it into KeyboardInterrupt).
+using KeepGoing = std::function<bool()>;
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("frame analysis interrupted") {}
+};
+
+constexpr int kMaxRefine = 10;  // refinement steps per solve: a second already adds nothing
+
 // Hertz contact radius and the normal/tangential stiffness of a contact pressed by force P.
 struct ContactStiffness {
   double a, K, L_t;
 };
+// Throws std::invalid_argument for G, P, r_eff not positive and finite or nu outside (-1, 0.5],
+// std::domain_error naming the product that over- or underflows.
 ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff);
 
 // Auto: disk-graph AMD or nested dissection, whichever the symbolic analysis of the disk graph
@@ -35,6 +48,12 @@ struct FrameModel {
   size_t members() const { return i.size(); }
 };
 
+// Throws std::invalid_argument naming the field and the index if the model is malformed:
+// arrays of different lengths, non-finite positions, members joining unknown nodes or a node to
+// itself, non-unit directions, lengths or stiffnesses not positive and finite, refine outside
+// [0, kMaxRefine]. Every entry point below calls it (stiffness: with_stiffness).
+void check_model(const FrameModel& m, bool with_stiffness);
+
 // Member end forces of one load case, in member axes (x from i to j): N axial (tension
 // positive), V shear at end j, M_i and M_j end moments (counter-clockwise positive).
 struct MemberForces {
@@ -52,7 +71,7 @@ class Frame {
  public:
   // Checks that every node reaches a support, assembles and factors (throws std::domain_error
   // naming the disks or the pivot if the frame is singular; see pivot_ratio()).
-  explicit Frame(FrameModel model);
+  explicit Frame(FrameModel model, const KeepGoing& keep_going = {});
   ~Frame();
   Frame(const Frame&) = delete;
   Frame& operator=(const Frame&) = delete;
@@ -60,7 +79,9 @@ class Frame {
   int dof_per_node() const { return model_.truss ? 2 : 3; }
   Eigen::Index dofs() const;
   // Displacements for each column of f (dofs() x cases, node-major: u, v[, theta] per node).
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports = nullptr) const;
+  // f must be finite (std::invalid_argument otherwise).
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports = nullptr,
+                        const KeepGoing& keep_going = {}) const;
   MemberForces forces(const Eigen::VectorXd& u) const;
   // For comparison only: Eigen's preconditioned conjugate gradient on the same matrix
   // (Jacobi, or incomplete Cholesky). Its reported error is its own estimate; recompute the

@@ -1,14 +1,46 @@
-"""The frame analysis of SPEC section 5 in plain NumPy: brute-force contacts, dense assembly
-member by member, numpy.linalg.solve. The reference the C++ frame is tested against."""
+"""The frame analysis of SPEC section 5 in plain NumPy, written from SPEC.md and the README
+alone: brute-force contacts, its own loads, dense assembly member by member,
+numpy.linalg.solve, its own equilibrium check and result type. It shares no code with
+granpack.frame or granpack.loads (not even constants): the reference the C++ frame is tested
+against. It reads the parameters of the package's Load objects (their public fields) and
+computes the loads from them itself."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..frame import FrameResult, _check, equilibrium_error
-from ..loads import nodal
-from ..packing import FLOOR, LEFT_WALL, RIGHT_WALL
+FLOOR, LEFT_WALL, RIGHT_WALL = -1, -2, -3  # the support codes, as the README documents them
+
+
+@dataclass
+class Result:
+    """Same field names as granpack.frame.FrameResult, for comparison."""
+
+    model: str
+    i: np.ndarray
+    j: np.ndarray
+    length: np.ndarray
+    R_eff: np.ndarray
+    a: np.ndarray
+    K: np.ndarray
+    L_t: np.ndarray
+    E: np.ndarray
+    A: np.ndarray
+    I: np.ndarray
+    N: np.ndarray
+    V: np.ndarray
+    M_i: np.ndarray
+    M_j: np.ndarray
+    u: np.ndarray
+    loads: np.ndarray
+    reactions: np.ndarray
+    support_member: np.ndarray
+    residual: float
+    backward_error: float
+    equilibrium_error: float
+    excluded: np.ndarray
 
 
 def contacts(packing, rel_tol=1e-9):
@@ -29,6 +61,98 @@ def contacts(packing, rel_tol=1e-9):
     return out
 
 
+# -- loads (SPEC section 5 and the README's rules), disk by disk and ray by ray ----------------
+def _rays(lo, hi, r_min):
+    """The README's ray rule: rays at most r_min / 4 apart, at the midpoints of equal intervals
+    of [lo, hi]; returns (positions, width per ray)."""
+    n = max(1, math.ceil((hi - lo) / (r_min / 4)))
+    h = (hi - lo) / n
+    return [lo + (k + 0.5) * h for k in range(n)], h
+
+
+def tributary(packing, side, lo, hi):
+    """{disk: tributary length} for rays from `side` ("top", "left", "right") over [lo, hi]: each
+    ray belongs to the disk it meets first (the last in disk order on an exact tie)."""
+    out = {}
+    if packing.n == 0 or hi <= lo:
+        return out
+    c, r = packing.centers, packing.radii
+    pos, h = _rays(lo, hi, float(min(r)))
+    for t in pos:
+        best, best_reach = None, -math.inf
+        for k in range(packing.n):
+            across, along = (c[k, 0], c[k, 1]) if side == "top" else (c[k, 1], c[k, 0])
+            off = t - across
+            if abs(off) > r[k]:
+                continue
+            half = math.sqrt(max(r[k] ** 2 - off**2, 0.0))
+            reach = along + half if side in ("top", "right") else -(along - half)
+            if reach >= best_reach:
+                best, best_reach = k, reach
+        if best is not None:
+            out[best] = out.get(best, 0.0) + h
+    return out
+
+
+def nodal(packing, loads):
+    """(N, 3) nodal loads (Fx, Fy, M) of None (self-weight), a package Load, a list of them, or
+    an (N, 3) array."""
+    n = packing.n
+    if loads is None:
+        loads = [_Weight(1.0)]
+    is_load = lambda x: hasattr(x, "__dataclass_fields__")  # noqa: E731
+    if is_load(loads):
+        loads = [loads]
+    if not (isinstance(loads, (list, tuple)) and loads and all(is_load(x) for x in loads)):
+        return np.array(loads, dtype=float).reshape(n, 3)
+    f = np.zeros((n, 3))
+    for load in loads:
+        kind = type(load).__name__
+        if kind in ("SelfWeight", "_Weight"):  # W = Gs pi r^2 downwards (SPEC 1)
+            for k in range(n):
+                f[k, 1] -= load.factor * packing.gs * math.pi * packing.radii[k] ** 2
+        elif kind == "Surcharge":
+            _surcharge(packing, load.q, f)
+        elif kind == "SideLoad":
+            _side(packing, load.total, load.side, load.upper, f)
+        elif kind == "_Fig12":  # a surcharge of total `vertical` over the width; push 1/3 right
+            _surcharge(packing, load.vertical / packing.width, f)
+            _side(packing, load.horizontal, "right", 1 / 3, f)
+        elif kind == "PointLoad":
+            ids = np.atleast_1d(load.disks)
+            for col, v in enumerate((load.fx, load.fy, load.m)):
+                vals = np.broadcast_to(np.asarray(v, float).reshape(-1), ids.shape)
+                for k, val in zip(ids, vals):
+                    f[k, col] += val
+        else:
+            raise ValueError(f"oracle: unknown load {load!r}")
+    return f
+
+
+@dataclass(frozen=True)
+class _Weight:
+    factor: float
+
+
+def _surcharge(packing, q, f):
+    c, r = packing.centers, packing.radii
+    if packing.walls:
+        lo, hi = 0.0, packing.width
+    else:
+        lo, hi = min(c[:, 0] - r), max(c[:, 0] + r)
+    for k, w in tributary(packing, "top", lo, hi).items():
+        f[k, 1] -= q * w
+
+
+def _side(packing, total, side, upper, f):
+    top = max(packing.centers[:, 1] + packing.radii)
+    share = tributary(packing, side, (1 - upper) * top, top)
+    whole = sum(share.values())
+    for k, w in share.items():
+        f[k, 0] += (-1.0 if side == "right" else 1.0) * total * w / whole
+
+
+# -- the frame ---------------------------------------------------------------------------------
 def _local_stiffness(K, Lt, l):
     return np.array([
         [K, 0, 0, -K, 0, 0],
@@ -46,11 +170,15 @@ def _rotation(nx, ny):
     return T
 
 
-def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", rel_tol=1e-9,
-            **_solver_options) -> FrameResult:
-    """Same arguments and result as granpack.frame.analyze (solver options are ignored)."""
+def _members(packing, G, nu, P, supports, model, rel_tol):
+    if not (G > 0 and math.isfinite(G)) or not (-1 < nu <= 0.5):
+        raise ValueError("oracle: G must be positive, -1 < nu <= 0.5")
+    if supports not in ("fixed", "slide") or model not in ("frame", "truss"):
+        raise ValueError("oracle: supports fixed/slide, model frame/truss")
     con = contacts(packing, rel_tol)
-    G, nu, P = _check(G, nu, P, supports, model, "nd", len(con))
+    P = np.full(len(con), float(P)) if np.ndim(P) == 0 else np.asarray(P, float)
+    if P.shape != (len(con),) or not np.all(P > 0):
+        raise ValueError("oracle: P must be positive, one value or one per contact")
     r = packing.radii
     truss = model == "truss"
     members = []
@@ -75,12 +203,13 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", r
                     removed.add(v)
                     members = [m for m in members if v not in (m["i"], m["j"])]
                     changed = True
-    nodes = [v for v in range(packing.n) if v not in removed]
+    return members, removed
+
+
+def _assemble(members, nodes, d):
     index = {v: k for k, v in enumerate(nodes)}
-    d = 2 if truss else 3
-    keep_dofs = [0, 1, 3, 4] if truss else list(range(6))
-    ndof = d * len(nodes)
-    Kg = np.zeros((ndof, ndof))
+    keep_dofs = [0, 1, 3, 4] if d == 2 else list(range(6))
+    Kg = np.zeros((d * len(nodes), d * len(nodes)))
     for m in members:
         T = _rotation(*m["n"])
         ke = (T.T @ _local_stiffness(m["K"], m["Lt"], m["l"]) @ T)[np.ix_(keep_dofs, keep_dofs)]
@@ -88,6 +217,23 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", r
         ends = [dofs] + ([[d * index[m["j"]] + p for p in range(d)]] if m["j"] >= 0 else [])
         flat = sum(ends, [])
         Kg[np.ix_(flat, flat)] += ke[: len(flat), : len(flat)]
+    return Kg, index
+
+
+def stiffness(packing, *, G, nu, P, supports="fixed", model="frame", rel_tol=1e-9):
+    """The dense global stiffness matrix (node-major dofs, disks in their own order)."""
+    members, removed = _members(packing, G, nu, P, supports, model, rel_tol)
+    nodes = [v for v in range(packing.n) if v not in removed]
+    return _assemble(members, nodes, 2 if model == "truss" else 3)[0]
+
+
+def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", rel_tol=1e-9,
+            **_solver_options) -> Result:
+    """Same arguments and fields as granpack.frame.analyze (solver options are ignored)."""
+    members, removed = _members(packing, G, nu, P, supports, model, rel_tol)
+    nodes = [v for v in range(packing.n) if v not in removed]
+    d = 2 if model == "truss" else 3
+    Kg, index = _assemble(members, nodes, d)
     f_all = nodal(packing, loads)
     f = f_all[nodes, :d].reshape(-1)
     # numpy.linalg.solve does not notice a numerically singular matrix: check the scaled one
@@ -113,16 +259,39 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", r
     resid = np.abs(Kg @ u - f).max()
     col = lambda key: np.array([m[key] for m in members])  # noqa: E731
     E = 2 * G * (1 + nu)
-    res = FrameResult(
+    reactions = np.array(reactions).reshape(-1, d)
+    return Result(
         model=model, i=col("i").astype(np.int64), j=col("j").astype(np.int64), length=col("l"),
         R_eff=col("r_eff"), a=col("a"), K=col("K"), L_t=col("Lt"), E=np.full(len(members), E),
         A=col("K") * col("l") / E, I=col("Lt") * col("l") ** 3 / (12 * E), N=np.array(N),
         V=np.array(V), M_i=np.array(Mi), M_j=np.array(Mj), u=u_all, loads=f_all,
-        reactions=np.array(reactions).reshape(-1, d), support_member=np.array(sup, np.int64),
+        reactions=reactions, support_member=np.array(sup, np.int64),
         residual=float(resid / np.abs(f).max()), backward_error=float(
             resid / (np.abs(Kg).sum(1).max() * np.abs(u).max() + np.abs(f).max())),
-        equilibrium_error=0.0, residual_unrefined=math.nan, backward_error_unrefined=math.nan,
-        pivot_ratio=math.nan, factor_nonzeros=int(np.count_nonzero(Kg)),
+        equilibrium_error=_imbalance(packing, nodes, f_all, members, sup, reactions, d),
         excluded=np.array(sorted(removed), np.int64))
-    res.equilibrium_error = equilibrium_error(packing, res)
-    return res
+
+
+def _imbalance(packing, nodes, f, members, sup, reactions, d):
+    """max(|sum of forces|, |sum of moments about the origin|) over the load's own magnitude:
+    the applied loads on kept disks and the support forces at the contact points."""
+    where = {FLOOR: (0.0, -1.0), LEFT_WALL: (-1.0, 0.0), RIGHT_WALL: (1.0, 0.0)}
+    Fx = Fy = M = 0.0
+    size = moment_size = 0.0
+    for v in nodes:
+        x, y = packing.centers[v]
+        fx, fy, m = f[v]
+        Fx, Fy, M = Fx + fx, Fy + fy, M + x * fy - y * fx + (m if d == 3 else 0.0)
+        size += abs(fx) + abs(fy)
+        moment_size += abs(x * fy) + abs(y * fx) + (abs(m) if d == 3 else 0.0)
+    for k, R in zip(sup, reactions):
+        mem = members[k]
+        nx, ny = where[mem["j"]]
+        x = packing.centers[mem["i"], 0] + packing.radii[mem["i"]] * nx
+        y = packing.centers[mem["i"], 1] + packing.radii[mem["i"]] * ny
+        Fx, Fy = Fx + R[0], Fy + R[1]
+        M += x * R[1] - y * R[0] + (R[2] if d == 3 else 0.0)
+        moment_size += abs(x * R[1]) + abs(y * R[0]) + (abs(R[2]) if d == 3 else 0.0)
+    if size == 0:
+        return 0.0
+    return max(math.hypot(Fx, Fy) / size, abs(M) / moment_size if moment_size else 0.0)
