@@ -7,38 +7,9 @@ import pytest
 
 import granpack
 from granpack import frame, loads, oracle
-from granpack.packing import Packing
+from frame_helpers import assert_same, hand_packing
 
 G, NU, P = 1e6, 0.3, 0.01
-
-
-def rel_err(a, b):
-    scale = max(np.abs(b).max(initial=0.0), 1e-300)
-    return np.abs(np.asarray(a) - np.asarray(b)).max(initial=0.0) / scale
-
-
-def assert_same(res, ref, tol=1e-8):
-    np.testing.assert_array_equal(res.i, ref.i)
-    np.testing.assert_array_equal(res.j, ref.j)
-    for key in ("length", "R_eff", "a", "K", "L_t", "A", "I"):
-        assert rel_err(getattr(res, key), getattr(ref, key)) < 1e-12, key
-    force = max(np.abs(ref.N).max(), np.abs(ref.V).max())
-    moment = max(np.abs(ref.M_i).max(), np.abs(ref.M_j).max(), 1e-300)
-    assert np.abs(res.N - ref.N).max() <= tol * force
-    assert np.abs(res.V - ref.V).max() <= tol * force
-    assert np.abs(res.M_i - ref.M_i).max() <= tol * moment
-    assert np.abs(res.M_j - ref.M_j).max() <= tol * moment
-    np.testing.assert_allclose(res.reactions, ref.reactions, rtol=0, atol=tol * force)
-    np.testing.assert_array_equal(res.excluded, ref.excluded)
-    # the oracle computes its loads itself (SPEC 5): they agree to rounding
-    np.testing.assert_allclose(res.loads, ref.loads, rtol=0, atol=1e-13 * np.abs(ref.loads).max())
-
-
-def hand_packing(centers, radii, width=1.0, walls=True):
-    n = len(radii)
-    return Packing(np.asarray(centers, float), np.asarray(radii, float), np.zeros(n, np.int8),
-                   np.full((n, 2), granpack.NO_SUPPORT), dict(width=width, walls=walls, theta=0.0,
-                                                               cohesion=0.0, gs=1.0))
 
 
 # -- contacts ----------------------------------------------------------------------------------
@@ -110,12 +81,8 @@ def test_frame_matches_dense_oracle(seed):
     Pc = P if seed % 2 else np.random.default_rng(seed).uniform(0.001, 0.1, len(p.contacts()))
     kw = dict(G=float(rng.choice([1e3, 1e6, 1e9])), nu=float(rng.choice([0.0, 0.25, 0.5])), P=Pc,
               loads=load, supports=str(rng.choice(["fixed", "slide"])), model=model)
-    try:
-        ref = oracle.frame.analyze(p, **kw)
-    except np.linalg.LinAlgError:
-        with pytest.raises(ValueError, match="singular"):
-            frame.analyze(p, **kw)
-        return
+    ref = oracle.frame.analyze(p, **kw)  # every one of these frames solves
+    assert ref.equilibrium_error <= 1e-9
     for ordering in frame.ORDERINGS:
         res = frame.analyze(p, ordering=ordering, **kw)
         assert_same(res, ref)

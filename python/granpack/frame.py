@@ -125,9 +125,9 @@ def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
     r = packing.radii
     disk = c.j >= 0
     ri, rj = r[c.i], r[np.where(disk, c.j, 0)]
-    r_eff = np.where(disk, ri * rj / (ri + rj), ri)  # R* = r against a wall or the floor
-    length = np.where(disk, ri + rj, ri)
     with np.errstate(all="ignore"):  # every step is checked below, naming what left the range
+        r_eff = np.where(disk, ri * (rj / (ri + rj)), ri)  # R* = r against a wall or the floor
+        length = np.where(disk, ri + rj, ri)
         pr = P * r_eff  # constants applied last, so only a real overflow of a product fails
         x = 0.75 * (1 - nu) * pr / G
         a = np.cbrt(x)
@@ -137,7 +137,7 @@ def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
         E = 2 * G * (1 + nu)
         entry = L_t * length**2  # the largest entry of a member's stiffness (rotation)
         A, I = K * length / E, L_t * length**3 / (12 * E)
-    for name, v in (("P * R*", pr), ("3 (1 - nu) P R* / (4 G)", x), ("G * a", Ga),
+    for name, v in (("R* = r_i r_j / (r_i + r_j)", r_eff), ("length", length), ("P * R*", pr), ("3 (1 - nu) P R* / (4 G)", x), ("G * a", Ga),
                     ("K = 2 G a / (1 - nu)", K),
                     ("L_t = 4 G a / (2 - nu)", L_t), ("L_t * length^2", entry), ("E", E),
                     ("A = K length / E", A), ("I = L_t length^3 / (12 E)", I)):
