@@ -116,7 +116,7 @@ def test_one_disk_on_the_floor():
     w = math.pi * 0.01
     K = 2 * G * np.cbrt(3 * (1 - NU) * P * 0.1 / (4 * G)) / (1 - NU)
     assert res.n_members == 1 and res.j[0] == granpack.FLOOR
-    assert res.N[0] == pytest.approx(-w, rel=1e-12)      # compression
+    assert res.N[0] == pytest.approx(-w, rel=1e-12, abs=0)      # compression
     assert abs(res.V[0]) < 1e-15 and abs(res.M_i[0]) < 1e-15
     np.testing.assert_allclose(res.u[0], [0, -w / K, 0], rtol=1e-12, atol=1e-15 * w / K)
     np.testing.assert_allclose(res.reactions, [[0, w, 0]], rtol=1e-12, atol=1e-15 * w)
@@ -134,7 +134,7 @@ def test_column_of_disks():
     order = np.argsort(np.where(res.j < 0, -1, res.j))
     np.testing.assert_allclose(res.N[order], -w * np.arange(n, 0, -1), rtol=1e-10)
     top = n * w / k_floor + sum((n - k) * w / k_disk for k in range(1, n))
-    assert res.u[-1, 1] == pytest.approx(-top, rel=1e-10)
+    assert res.u[-1, 1] == pytest.approx(-top, rel=1e-10, abs=0)
     assert np.abs(res.V).max() < 1e-12 * w and np.abs(res.u[:, [0, 2]]).max() < 1e-12 * top
 
 
@@ -152,7 +152,7 @@ def test_cantilever_from_a_wall():
     res = frame.analyze(p, G=G, nu=NU, P=P, loads=loads.PointLoad([0], fy=-F))
     Lt = 4 * G * np.cbrt(3 * (1 - NU) * P * r / (4 * G)) / (2 - NU)
     assert res.j.tolist() == [granpack.LEFT_WALL]
-    assert res.u[0, 1] == pytest.approx(-4 * F / Lt, rel=1e-12)  # F l^3 / (3 EI), 12 EI/l^3 = L_t
+    assert res.u[0, 1] == pytest.approx(-4 * F / Lt, rel=1e-12, abs=0)  # F l^3 / (3 EI), 12 EI/l^3 = L_t
     np.testing.assert_allclose(res.reactions[0], [0, F, F * r], rtol=1e-12, atol=1e-15 * F)
     with pytest.raises(ValueError, match="singular"):
         frame.analyze(p, G=G, nu=NU, P=P, supports="slide", loads=loads.PointLoad([0], fy=-F))
@@ -171,8 +171,8 @@ def test_several_load_cases_share_one_factorisation():
 def test_fig12_loads_balance():
     p = granpack.pack(100, "M", theta=0.4, seed=0)
     f = loads.fig12(vertical=1.0, horizontal=0.5).nodal(p)
-    assert f[:, 1].sum() == pytest.approx(-1.0, rel=1e-12)
-    assert f[:, 0].sum() == pytest.approx(-0.5, rel=1e-12)
+    assert f[:, 1].sum() == pytest.approx(-1.0, rel=1e-12, abs=0)
+    assert f[:, 0].sum() == pytest.approx(-0.5, rel=1e-12, abs=0)
     pushed = np.flatnonzero(f[:, 0])
     assert np.all(p.centers[pushed, 1] > p.height * 0.6)
     assert np.all(p.centers[pushed, 0] > 0.5)
@@ -193,7 +193,7 @@ def test_truss_leaves_out_disks_that_cannot_carry_load():
     assert list(p.stop[3:]) == ["cradled", "cradled", "perched"]
     res = frame.analyze(p, G=G, nu=NU, P=P, model="truss")
     assert res.excluded.tolist() == [5] and res.u.shape == (6, 2) and np.isnan(res.u[5]).all()
-    assert res.lost_load == pytest.approx(math.pi * r * r, rel=1e-12)
+    assert res.lost_load == pytest.approx(math.pi * r * r, rel=1e-12, abs=0)
     ref = oracle.frame.analyze(p, G=G, nu=NU, P=P, model="truss")
     assert_same(res, ref)
 

@@ -69,7 +69,7 @@ def test_stable_lattices_match_the_oracle(case, model):
     if model == "truss":  # axial members only: no shear, no moments, no rotations
         assert np.all(res.V == 0) and np.all(res.M_i == 0) and res.u.shape == (p.n, 2)
         assert res.lost_load == pytest.approx(float(np.abs(res.loads[res.excluded]).sum()),
-                                              rel=1e-15)
+                                              rel=1e-15, abs=0)
 
 
 # -- loads: the package against the oracle's own, and hand-computed cases ---------------------
@@ -142,21 +142,21 @@ def test_equilibrium_error_by_hand():
     assert frame.equilibrium_error(p, res) == 0.0
     # a support pushes 10 % too hard: |sum F| / sum |F| = 0.1 w / (4.1 w)
     bad = replace(res, reactions=res.reactions * [[1, 1.1, 1], [1, 1, 1]])
-    assert frame.equilibrium_error(p, bad) == pytest.approx(0.1 / 4.1, rel=1e-12)
+    assert frame.equilibrium_error(p, bad) == pytest.approx(0.1 / 4.1, rel=1e-12, abs=0)
     # an unbalanced moment mu at a support: |mu| / (sum of |x Fy| terms + |mu|) = mu / (4 d w + mu)
     mu = 0.01 * w * d
     bad = replace(res, reactions=res.reactions + [[0, 0, mu], [0, 0, 0]])
-    assert frame.equilibrium_error(p, bad) == pytest.approx(mu / (4 * d * w + mu), rel=1e-12)
+    assert frame.equilibrium_error(p, bad) == pytest.approx(mu / (4 * d * w + mu), rel=1e-12, abs=0)
     # a sideways push with no reaction: the force error dominates
     bad = replace(res, loads=res.loads + [[0.5 * w, 0, 0], [0, 0, 0]])
-    assert frame.equilibrium_error(p, bad) == pytest.approx(0.5 / 4.5, rel=1e-12)
+    assert frame.equilibrium_error(p, bad) == pytest.approx(0.5 / 4.5, rel=1e-12, abs=0)
 
 
 def test_equilibrium_error_survives_huge_loads():
     p, res, w, d = two_disks_result()
     s = 2.0**1000 / w
     big = replace(res, loads=res.loads * s, reactions=res.reactions * s * [[1, 1.1, 1], [1, 1, 1]])
-    assert frame.equilibrium_error(p, big) == pytest.approx(0.1 / 4.1, rel=1e-12)
+    assert frame.equilibrium_error(p, big) == pytest.approx(0.1 / 4.1, rel=1e-12, abs=0)
 
 
 # -- magnitudes at the edges of double precision ---------------------------------------------
@@ -170,7 +170,7 @@ def test_huge_loads_stay_finite_and_honest(small):
     for key in ("u", "N", "V", "M_i", "M_j", "reactions"):
         assert np.all(np.isfinite(getattr(res, key))), key
     assert res.residual <= 1e-8 and res.equilibrium_error <= 1e-9 and res.backward_error > 0
-    assert res.loads[:, 1].sum() == pytest.approx(-1e308, rel=1e-12)
+    assert res.loads[:, 1].sum() == pytest.approx(-1e308, rel=1e-12, abs=0)
 
 
 @pytest.mark.parametrize("kw,match", [
@@ -326,8 +326,8 @@ def test_core_prune_truss_and_hertz_mindlin_check_input(small):
         with pytest.raises(ValueError, match=match):
             _core.hertz_mindlin(*bad)
     a, K, L_t = _core.hertz_mindlin(G, NU, P, 0.1)
-    assert a == pytest.approx(np.cbrt(3 * (1 - NU) * P * 0.1 / (4 * G)), rel=1e-15)
-    assert K == pytest.approx(2 * G * a / (1 - NU), rel=1e-15)
+    assert a == pytest.approx(np.cbrt(3 * (1 - NU) * P * 0.1 / (4 * G)), rel=1e-15, abs=0)
+    assert K == pytest.approx(2 * G * a / (1 - NU), rel=1e-15, abs=0)
 
 
 def test_packing_with_a_nan_centre_is_refused_not_a_crash():
