@@ -240,6 +240,13 @@ def test_bad_input_names_the_parameter(small, kw, match):
         frame.analyze(small, **args)
 
 
+def test_too_many_load_cases_at_once_are_refused(small, monkeypatch):
+    monkeypatch.setattr(frame, "MAX_CASE_ENTRIES", 3 * small.n * 4)
+    frame.analyze_cases(small, {k: None for k in range(4)}, G=G, nu=NU, P=P)
+    with pytest.raises(ValueError, match=r"cases: 5 load cases on 60 disks need .* in batches"):
+        frame.analyze_cases(small, {k: None for k in range(5)}, G=G, nu=NU, P=P)
+
+
 def core_frame(p, **change):
     """A _core.Frame built straight from a packing's members, with fields overridden."""
     m = frame.members(p, G=G, nu=NU, P=P)
@@ -330,17 +337,27 @@ def test_core_prune_truss_and_hertz_mindlin_check_input(small):
     assert K == pytest.approx(2 * G * a / (1 - NU), rel=1e-15, abs=0)
 
 
-def test_packing_with_a_nan_centre_is_refused_not_a_crash():
-    """Packing validation is another helper's; whatever reaches the frame core is checked."""
+@pytest.mark.parametrize("what,match", [("nan", r"disk 4 has a non-finite centre \(nan, nan\)"),
+                                        ("inf", "disk 4 has a non-finite centre"),
+                                        ("negative", "disk 4 has radius -"),
+                                        ("zero", "disk 4 has radius 0.0"),
+                                        ("nan radius", "disk 4 has radius nan")])
+def test_a_corrupt_packing_is_refused_not_a_crash(what, match):
+    """Built by hand (or loaded from a corrupt file): the frame checks before the C++ sees it."""
     p = granpack.pack(30, "S", seed=1)
-    centers = p.centers.copy()
-    centers[4] = math.nan
+    c, r = p.centers.copy(), p.radii.copy()
+    if what in ("nan", "inf"):
+        c[4] = math.nan if what == "nan" else math.inf
+    else:
+        r[4] = {"negative": -r[4], "zero": 0.0, "nan radius": math.nan}[what]
     try:
-        bad = Packing(centers, p.radii, p.stop, p.supports, p.params)
+        bad = Packing(c, r, p.stop_code, p.supports, p.params)
     except ValueError:
-        return  # refused on construction: fine
-    with pytest.raises(ValueError):
+        return  # refused on construction: fine too
+    with pytest.raises(ValueError, match=match):
         frame.analyze(bad, G=G, nu=NU, P=P)
+    with pytest.raises(ValueError, match=match):
+        frame.members(bad, G=G, nu=NU, P=P)
 
 
 # -- Ctrl-C and the GIL ------------------------------------------------------------------------

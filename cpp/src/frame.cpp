@@ -192,12 +192,14 @@ ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff) {
   };
   positive("G", G), positive("P", P), positive("r_eff", r_eff);
   if (!(nu > -1.0 && nu <= 0.5)) throw std::invalid_argument("nu must be in (-1, 0.5], got " + fmt(nu));
-  const double pr = P * r_eff, x = 3.0 * (1.0 - nu) * pr / (4.0 * G);
-  const double a = std::cbrt(x), K = 2.0 * G * a / (1.0 - nu), L_t = 4.0 * G * a / (2.0 - nu);
+  // constants applied last, so that only a real overflow of a product fails (as in frame.py)
+  const double pr = P * r_eff, x = 0.75 * (1.0 - nu) * pr / G;
+  const double a = std::cbrt(x), Ga = G * a, K = 2.0 / (1.0 - nu) * Ga, L_t = 4.0 / (2.0 - nu) * Ga;
   auto normal = [](double v) { return std::isfinite(v) && std::fabs(v) >= 2.2250738585072014e-308; };
   if (!normal(pr)) throw std::domain_error("P * r_eff = " + fmt(pr) + " is outside double precision");
   if (!normal(x)) throw std::domain_error("3 (1 - nu) P r_eff / (4 G) = " + fmt(x) + " is outside double precision");
-  if (!normal(K) || !normal(L_t)) throw std::domain_error("G * a = " + fmt(G * a) + " is outside double precision");
+  if (!normal(Ga)) throw std::domain_error("G * a = " + fmt(Ga) + " is outside double precision");
+  if (!normal(K) || !normal(L_t)) throw std::domain_error("K = " + fmt(K) + " or L_t = " + fmt(L_t) + " is outside double precision");
   return {a, K, L_t};
 }
 

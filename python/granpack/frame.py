@@ -33,6 +33,7 @@ from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, f
 ORDERINGS = ("auto", "disk-amd", "nd", "amd", "natural")
 PIVOT_WARN = 1e7
 MAX_REFINE = 10  # = kMaxRefine in the core: a second step already adds nothing (measured)
+MAX_CASE_ENTRIES = 2**27  # load cases x degrees of freedom solved at once: 2 GiB for f and u
 # The accuracy goals every solve is checked against (README, "Frame analysis"): above any of
 # them a FrameWarning names the likely cause.
 RESIDUAL_GOAL, BACKWARD_GOAL, EQUILIBRIUM_GOAL = 1e-8, 1e-14, 1e-9
@@ -118,8 +119,25 @@ def _check(G, nu, P, supports, model, ordering, n_contacts):
     return G, nu, P
 
 
+def _check_packing(packing):
+    """The frame does not trust its caller: a packing built by hand or loaded from a file could
+    hold what the contact search and the core cannot handle."""
+    c, r = np.asarray(packing.centers), np.asarray(packing.radii)
+    if c.shape != (r.size, 2):
+        raise ValueError(f"packing: centers must have shape ({r.size}, 2), got {c.shape}")
+    bad = _validate.first_bad(~np.isfinite(c).all(1))
+    if bad is not None:
+        raise ValueError(f"packing: disk {bad} has a non-finite centre {tuple(c[bad].tolist())}")
+    bad = _validate.first_bad(~(r > 0) | ~np.isfinite(r))
+    if bad is not None:
+        raise ValueError(f"packing: disk {bad} has radius {float(r[bad])!r} (must be positive and "
+                         f"finite)")
+
+
 def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
     """Member properties of every contact (a dict of arrays), before any analysis."""
+    if contacts is None:
+        _check_packing(packing)
     c = packing.contacts(rel_tol) if contacts is None else contacts
     G, nu, P = _check(G, nu, P, "fixed", "frame", "nd", len(c))
     r = packing.radii
@@ -201,6 +219,11 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
         raise ValueError(f"scaling must be True or False, got {scaling!r}")
     if packing.n == 0:
         raise ValueError("the packing has no disks: nothing to analyse")
+    _check_packing(packing)
+    if len(cases) * packing.n * 3 > MAX_CASE_ENTRIES:  # loads and displacements, all at once
+        raise ValueError(f"cases: {len(cases)} load cases on {packing.n} disks need about "
+                         f"{2 * 8 * len(cases) * packing.n * 3 / 2**30:.3g} GiB at once (at most "
+                         f"{MAX_CASE_ENTRIES} values); analyse them in batches")
     t0 = time.perf_counter()
     contacts = packing.contacts(rel_tol)
     t_contacts = time.perf_counter() - t0
@@ -238,6 +261,7 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
                       FrameWarning, stacklevel=2)
     d = 2 if truss else 3
     names = list(f_all)
+
     F = np.column_stack([f_all[k][nodes, :d].reshape(-1) for k in names])
     U, rep = frame.solve(F)
     t_solve = time.perf_counter()
