@@ -2,7 +2,6 @@
 equilibrium check against hand-computed cases, magnitudes at the edges of double precision,
 accuracy warnings, the C++ entry points' own input checks, Ctrl-C and the GIL."""
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -368,7 +367,7 @@ def big():
 
 def test_long_solves_release_the_gil(big):
     f = core_frame(big, refine=10)
-    F = np.zeros((f.dofs, 12))
+    F = np.zeros((f.dofs, 24))
     F[1::3] = -1e-3
     ticks = []
     stop = threading.Event()
@@ -404,7 +403,7 @@ def test_ctrl_c_stops_a_long_solve():
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     assert proc.stdout.readline().strip() == "ready"
-    time.sleep(1.5)  # into the solve of 300 cases x 11 steps (~15 s uninterrupted)
+    time.sleep(3.0)  # well into the solve of 300 cases x 11 steps (~15 s uninterrupted)
     t0 = time.perf_counter()
     proc.send_signal(signal.SIGINT)
     try:

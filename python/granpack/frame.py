@@ -196,11 +196,15 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     AMD on the DOF graph) or "natural" (the disks' own order, for an order computed elsewhere:
     renumber the packing's disks by it). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
     default: measured, it does not improve the residual here); ``refine`` steps of iterative
-    refinement with long-double residuals (one by default: measured, it lowers the backward
-    error up to tenfold on the stiff cases; a second step adds nothing). ``rel_tol``: the contact gap tolerance.
+    refinement with long-double residuals, 0 to 10 (one by default: measured, it lowers the
+    backward error up to tenfold on the stiff cases; a second step adds nothing). ``rel_tol``:
+    the contact gap tolerance.
     A frame that is singular (a disk not connected to a support, a zero or negative pivot, or a
     pivot ratio max K_kk/D_kk above 1e12) is a ValueError naming the disk; above 1e7 a
-    FrameWarning."""
+    FrameWarning. So is a solve that misses an accuracy goal (BACKWARD_GOAL, RESIDUAL_GOAL,
+    EQUILIBRIUM_GOAL): the warning names the likely cause. Stiffness products or displacements
+    outside double precision, and non-finite results, are ValueErrors that say which. Ctrl-C
+    stops the C++ work at its next safe point (see the README)."""
     return analyze_cases(packing, {"case": loads}, G=G, nu=nu, P=P, supports=supports,
                          model=model, ordering=ordering, scaling=scaling, refine=refine,
                          rel_tol=rel_tol)["case"]
