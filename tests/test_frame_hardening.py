@@ -71,6 +71,22 @@ def test_stable_lattices_match_the_oracle(case, model):
                                               rel=1e-15, abs=0)
 
 
+@pytest.mark.parametrize("m,rows,supports", [(3, 3, "fixed"), (5, 4, "slide"), (6, 6, "fixed")])
+def test_deposited_lattice_truss_matches_the_oracle(m, rows, supports):
+    """The same lattice poured by the deposition engine (drops at the lattice abscissae)."""
+    r = 0.5 / m
+    x = []
+    for k in range(rows):
+        x += [r + 2 * r * q for q in range(m)] if k % 2 == 0 else [2 * r + 2 * r * q for q in range(m - 1)]
+    p = granpack.deposit(np.full(len(x), r), np.array(x))
+    assert (p.stop[m:] != "floor").all() and (p.stop[m:] != "perched").all()
+    kw = dict(G=G, nu=NU, P=P, supports=supports, model="truss", loads=[loads.SelfWeight(), loads.fig12()])
+    ref = oracle.frame.analyze(p, **kw)
+    res = frame.analyze(p, **kw)
+    assert res.excluded.size == 0 and res.n_members == len(p.contacts())
+    assert_same(res, ref, tol=1e-11)
+
+
 # -- loads: the package against the oracle's own, and hand-computed cases ---------------------
 @pytest.mark.parametrize("seed", range(6))
 def test_loads_match_the_oracle(seed):
