@@ -205,6 +205,14 @@ def test_magnitudes_outside_double_precision_are_named(small, kw, match):
     assert "no stiffness" not in str(err.value) and "singular" not in str(err.value)
 
 
+def test_huge_loads_left_out_of_a_truss_are_named():
+    p = lattice(4, 3, dangling=True)
+    top = p.n - 1
+    with pytest.raises(ValueError, match="left out of the truss overflows"):
+        frame.analyze(p, G=G, nu=NU, P=P, model="truss",
+                      loads=loads.PointLoad([top, top], fx=[1.5e308, 0.0], fy=[0.0, 1.5e308]))
+
+
 def test_huge_radii_products_are_named():
     p = hand_packing([[1e200, 1e200]], [1e200], width=2e200)
     with pytest.raises(ValueError, match=r"L_t \* length\^2 overflows"):

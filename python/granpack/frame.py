@@ -295,13 +295,23 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
             backward_error_unrefined=rep["backward_error_unrefined"][col],
             pivot_ratio=frame.pivot_ratio, factor_nonzeros=frame.factor_nonzeros,
             excluded=excluded,
-            lost_load=float(np.abs(f[excluded]).sum()) if excluded.size else 0.0,
+            lost_load=_lost_load(name, f[excluded]),
             timings={"contacts": t_contacts, **frame.timings,
                      "solve": (t_solve - t1) - sum(frame.timings.values())})
         res.equilibrium_error = equilibrium_error(packing, res)
         _warn_inaccurate(name, res, frame, nodes, d, stacklevel=3)
         out[name] = res
     return out
+
+
+def _lost_load(name, f):
+    """The loads on disks a truss left out (sum of magnitudes); it must be a number too."""
+    with np.errstate(over="ignore"):
+        lost = float(np.abs(f).sum())
+    if not math.isfinite(lost):
+        raise ValueError(f"load case {name!r}: the load on the disks left out of the truss "
+                         f"overflows double precision when added up; choose smaller load units")
+    return lost
 
 
 def _check_displacements(name, u, f, K):
