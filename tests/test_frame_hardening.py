@@ -205,6 +205,12 @@ def test_magnitudes_outside_double_precision_are_named(small, kw, match):
     assert "no stiffness" not in str(err.value) and "singular" not in str(err.value)
 
 
+def test_a_modulus_overflow_without_contacts_is_named():
+    p = hand_packing([[0.5, 0.5]], [0.1])  # floats: no contact at all
+    with pytest.raises(ValueError, match=r"E overflows double precision: inf with G = 1e\+308"):
+        frame.members(p, G=1e308, nu=NU, P=P)
+
+
 def test_huge_loads_left_out_of_a_truss_are_named():
     p = lattice(4, 3, dangling=True)
     top = p.n - 1

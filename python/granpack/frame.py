@@ -173,11 +173,12 @@ def _in_range(name, v, c, G, nu, P):
         return
     what = "overflows" if not np.isfinite(v[bad]) or abs(v[bad]) >= 1 else "underflows"
     k = bad if v.size == P.size else 0
-    other = f"disk {int(c.j[k])}" if c.j[k] >= 0 else f"the {c.kind[k]}" if len(c) else ""
-    where = f" at contact {k} (disk {int(c.i[k])} and {other})" if len(c) else ""
+    where, p_k = "", ""
+    if len(c):
+        other = f"disk {int(c.j[k])}" if c.j[k] >= 0 else f"the {c.kind[k]}"
+        where, p_k = f" at contact {k} (disk {int(c.i[k])} and {other})", f", P = {float(P[k]):.3g}"
     raise ValueError(f"{name} {what} double precision{where}: {float(v[bad]):.3g} with G = {G:.3g}, "
-                     f"nu = {nu}, P = {float(P[k]):.3g}; choose units that bring G and P closer "
-                     f"to the disk sizes")
+                     f"nu = {nu}{p_k}; choose units that bring G and P closer to the disk sizes")
 
 
 def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="auto",
