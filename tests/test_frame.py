@@ -342,7 +342,7 @@ def test_unsupported_disks_are_named():
     (dict(P=[1.0, 2.0]), "one force per contact"),
     (dict(model="beam"), "model must be 'frame' or 'truss'"),
     (dict(supports="glued"), "supports must be 'fixed' or 'slide'"),
-    (dict(ordering="metis"), "ordering must be one of"),
+    (dict(ordering="cholmod"), "ordering must be one of"),
     (dict(loads=loads.PointLoad([5000], fy=-1.0)), "unknown disk id 5000"),
     (dict(loads=loads.PointLoad([1], fy=math.nan)), "fy must be finite"),
     (dict(loads=np.full((3, 3), 1.0)), r"\(N, 3\) array"),

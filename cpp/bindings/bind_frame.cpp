@@ -34,6 +34,8 @@ FrameModel model(size_t n_nodes, const In<double>& x, const In<double>& y, const
   else if (ordering == "nd") m.ordering = granpack::Ordering::NestedDissection;
   else if (ordering == "auto") m.ordering = granpack::Ordering::Auto;
   else if (ordering == "natural") m.ordering = granpack::Ordering::Natural;
+  else if (ordering == "metis") m.ordering = granpack::Ordering::Metis;
+  else if (ordering == "metis-dof") m.ordering = granpack::Ordering::MetisDof;
   else throw std::invalid_argument("ordering must be 'auto', 'disk-amd', 'nd', 'amd' or 'natural', got '" + ordering + "'");
   m.scaling = scaling;
   m.refine = refine;
@@ -53,6 +55,7 @@ py::dict reports_dict(const std::vector<granpack::SolveReport>& r) {
 }  // namespace
 
 void bind_frame(py::module_& m) {
+  m.attr("HAVE_METIS") = granpack::metis_available();
   m.def("hertz_mindlin", [](double G, double nu, double P, double r) {
     const auto s = granpack::hertz_mindlin(G, nu, P, r);
     return py::make_tuple(s.a, s.K, s.L_t);
@@ -94,6 +97,8 @@ void bind_frame(py::module_& m) {
       .def_property_readonly("worst_pivot_disk", &Frame::worst_pivot_node)
       .def_property_readonly("factor_nonzeros", &Frame::factor_nonzeros)
       .def_property_readonly("norm_inf", &Frame::norm_inf)
+      .def_property_readonly("factor_flops", &Frame::factor_flops)
+      .def_property_readonly("order_time", [](const Frame& f) { return f.t_order; })
       .def_property_readonly("timings", [](const Frame& f) {
         py::dict d;
         d["assemble"] = f.t_assemble, d["analyse"] = f.t_analyse, d["factorise"] = f.t_factor;

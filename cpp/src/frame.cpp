@@ -7,11 +7,26 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
 
+#ifdef GRANPACK_HAVE_METIS
+#include <iostream>  // Eigen/MetisSupport uses std::cerr without including it
+#include <Eigen/MetisSupport>
+#include <metis.h>
+#endif
+
 namespace granpack {
+
+bool metis_available() {
+#ifdef GRANPACK_HAVE_METIS
+  return true;
+#else
+  return false;
+#endif
+}
 
 namespace {
 
@@ -274,6 +289,30 @@ int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
   return probe.fill();
 }
 
+const char* const kNoMetis =
+    "ordering 'metis' needs METIS, and this build of granpack was made without it (the "
+    "cmeel-metis wheel was not found at build time)";
+
+#ifdef GRANPACK_HAVE_METIS
+// METIS nested dissection (METIS_NodeND) of the disk graph: one vertex per disk, so a disk's
+// DOFs stay together and METIS sees a graph nine times smaller than the DOF graph.
+std::vector<int64_t> metis_nodes(const FrameModel& m) {
+  const size_t n = m.n_nodes;
+  std::vector<int64_t> start, nbr;
+  adjacency(m, start, nbr);
+  if (start.back() > std::numeric_limits<idx_t>::max() || n > static_cast<size_t>(std::numeric_limits<idx_t>::max()))
+    throw std::invalid_argument("frame too large for METIS's 32-bit indices");
+  std::vector<idx_t> xadj(start.begin(), start.end()), adjncy(nbr.begin(), nbr.end());
+  std::vector<idx_t> perm(n), iperm(n);
+  idx_t nv = static_cast<idx_t>(n), options[METIS_NOPTIONS];
+  METIS_SetDefaultOptions(options);
+  options[METIS_OPTION_NUMBERING] = 0;
+  if (n > 0 && METIS_NodeND(&nv, xadj.data(), adjncy.data(), nullptr, options, perm.data(), iperm.data()) != METIS_OK)
+    throw std::runtime_error("METIS_NodeND failed on the disk graph");
+  return std::vector<int64_t>(perm.begin(), perm.end());  // perm[new] = old
+}
+#endif
+
 }  // namespace
 
 std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
@@ -282,6 +321,13 @@ std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
   if (how == Ordering::Auto) {  // the less fill of the two, predicted on the node graph
     std::vector<int64_t> a = order_nodes(m, Ordering::DiskAmd), b = order_nodes(m, Ordering::NestedDissection);
     return node_fill(m, a) <= node_fill(m, b) ? a : b;
+  }
+  if (how == Ordering::Metis || how == Ordering::MetisDof) {
+#ifdef GRANPACK_HAVE_METIS
+    if (how == Ordering::Metis) return metis_nodes(m);
+#else
+    throw std::invalid_argument(kNoMetis);
+#endif
   }
   if (how == Ordering::NestedDissection) {
     std::vector<int64_t> start, nbr, nodes(n);
@@ -310,6 +356,22 @@ std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
   return order;
 }
 
+#ifdef GRANPACK_HAVE_METIS
+namespace {
+// Eigen's MetisOrdering on the DOF graph, timed (SimplicialLDLT calls it inside analyzePattern).
+thread_local double tl_metis_seconds = 0.0;
+struct TimedMetis {
+  using PermutationType = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+  template <class M>
+  void operator()(const M& a, PermutationType& p) {
+    const auto t0 = Clock::now();
+    Eigen::MetisOrdering<int>()(a, p);
+    tl_metis_seconds = since(t0);
+  }
+};
+}  // namespace
+#endif
+
 struct Frame::Impl {
   std::vector<int64_t> pos;   // node -> position in the solver's order
   SpMat Kp;                   // stiffness in solver order (full symmetric)
@@ -317,10 +379,24 @@ struct Frame::Impl {
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> natural;
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> amd;
   bool use_amd = false;
+#ifdef GRANPACK_HAVE_METIS
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, TimedMetis> metis_dof;
+#endif
+  bool use_metis_dof = false;
   Eigen::VectorXd solve1(const Eigen::VectorXd& b) const {
+#ifdef GRANPACK_HAVE_METIS
+    if (use_metis_dof) return scale.cwiseProduct(Eigen::VectorXd(metis_dof.solve(scale.cwiseProduct(b))));
+#endif
     Eigen::VectorXd y = use_amd ? Eigen::VectorXd(amd.solve(scale.cwiseProduct(b)))
                                 : Eigen::VectorXd(natural.solve(scale.cwiseProduct(b)));
     return scale.cwiseProduct(y);
+  }
+  template <class F>
+  auto with_factor(F&& f) const {  // f(L) on the factor in use
+#ifdef GRANPACK_HAVE_METIS
+    if (use_metis_dof) return f(metis_dof.matrixL().nestedExpression());
+#endif
+    return use_amd ? f(amd.matrixL().nestedExpression()) : f(natural.matrixL().nestedExpression());
   }
 };
 
@@ -344,8 +420,18 @@ Eigen::SparseMatrix<double> Frame::stiffness() const {
 Eigen::Index Frame::dofs() const { return static_cast<Eigen::Index>(model_.n_nodes) * dof_per_node(); }
 
 int64_t Frame::factor_nonzeros() const {
-  return impl_->use_amd ? impl_->amd.matrixL().nestedExpression().nonZeros()
-                        : impl_->natural.matrixL().nestedExpression().nonZeros();
+  return impl_->with_factor([](const SpMat& L) { return static_cast<int64_t>(L.nonZeros()); });
+}
+
+double Frame::factor_flops() const {
+  return impl_->with_factor([](const SpMat& L) {
+    double fl = 0.0;
+    for (Eigen::Index k = 0; k < L.outerSize(); ++k) {
+      const double c = static_cast<double>(L.col(k).nonZeros());  // LDLT: no diagonal stored
+      fl += c * (c + 1.0) + c;
+    }
+    return fl;
+  });
 }
 
 Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
@@ -362,10 +448,12 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   const Eigen::Index ndof = dofs();
   auto t0 = Clock::now();
   impl_->use_amd = m.ordering == Ordering::Amd;
+  impl_->use_metis_dof = m.ordering == Ordering::MetisDof;
   const std::vector<int64_t> order = order_nodes(m, m.ordering);
   impl_->pos.assign(m.n_nodes, 0);
   for (size_t k = 0; k < order.size(); ++k) impl_->pos[order[k]] = static_cast<int64_t>(k);
   const double t_order = since(t0);
+  this->t_order = t_order;
   t0 = Clock::now();
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(m.members() * (m.truss ? 16 : 36) / 1 + 16);
@@ -423,6 +511,12 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
     const Eigen::VectorXd kd = Ks.diagonal();
     for (Eigen::Index k = 0; k < ndof; ++k) diag_f[k] = kd[to_old[k]];
   };
+#ifdef GRANPACK_HAVE_METIS
+  if (impl_->use_metis_dof) {  // its ordering runs inside analyzePattern
+    factor(impl_->metis_dof);
+    this->t_order = tl_metis_seconds;
+  } else
+#endif
   if (impl_->use_amd) factor(impl_->amd);
   else factor(impl_->natural);
   pivot_ratio_ = 0.0;

@@ -31,6 +31,9 @@ from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, f
                     nodal)
 
 ORDERINGS = ("auto", "disk-amd", "nd", "amd", "natural")
+METIS_ORDERINGS = ("metis", "metis-dof")  # only where the build found METIS (cmeel-metis)
+if _core.HAVE_METIS:
+    ORDERINGS += METIS_ORDERINGS
 PIVOT_WARN = 1e7
 
 
@@ -103,6 +106,9 @@ def _check(G, nu, P, supports, model, ordering, n_contacts):
         raise ValueError(f"supports must be 'fixed' or 'slide', got {supports!r}")
     if model not in ("frame", "truss"):
         raise ValueError(f"model must be 'frame' or 'truss', got {model!r}")
+    if ordering in METIS_ORDERINGS and not _core.HAVE_METIS:
+        raise ValueError(f"ordering={ordering!r} needs METIS, and this build of granpack was made "
+                         "without it (cmeel-metis was not available at build time)")
     if ordering not in ORDERINGS:
         raise ValueError(f"ordering must be one of {ORDERINGS}, got {ordering!r}")
     return G, nu, P
@@ -139,8 +145,10 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     (geometric nested dissection on the disk centres, AMD inside small subdomains), "auto" (the
     default: whichever of the two a symbolic analysis of the disk graph says fills less --
     disk-amd on tree-like frictional packings, nd on dense frictionless ones), "amd" (Eigen's
-    AMD on the DOF graph) or "natural" (the disks' own order, for an order computed elsewhere:
-    renumber the packing's disks by it). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
+    AMD on the DOF graph), "natural" (the disks' own order, for an order computed elsewhere:
+    renumber the packing's disks by it), "metis" (METIS nested dissection of the disk graph) or
+    "metis-dof" (METIS on the DOF graph, through Eigen's MetisOrdering); the two METIS orders
+    exist where the build found the cmeel-metis wheel (``granpack._core.HAVE_METIS``). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
     default: measured, it does not improve the residual here); ``refine`` steps of iterative
     refinement with long-double residuals (one by default: measured, it lowers the backward
     error up to tenfold on the stiff cases; a second step adds nothing). ``rel_tol``: the contact gap tolerance.

@@ -18,7 +18,10 @@ ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff);
 
 // Auto: disk-graph AMD or nested dissection, whichever the symbolic analysis of the disk graph
 // says fills less. Natural: the disks in the order given (an order computed elsewhere).
-enum class Ordering { Amd, DiskAmd, NestedDissection, Auto, Natural };
+// Metis: METIS_NodeND on the disk graph (a disk's DOFs kept together); MetisDof: Eigen's
+// MetisOrdering on the DOF graph. Both only where the build found METIS (metis_available()).
+enum class Ordering { Amd, DiskAmd, NestedDissection, Auto, Natural, Metis, MetisDof };
+bool metis_available();
 
 struct FrameModel {
   // Nodes are disks 0..n_nodes-1 at (x, y). Members join node i to node j, or (j < 0) node i
@@ -79,6 +82,10 @@ class Frame {
   double norm_inf() const { return norm_inf_; }
   // Seconds spent in: assembly, ordering + symbolic analysis, numeric factorisation.
   double t_assemble = 0.0, t_analyse = 0.0, t_factor = 0.0;
+  double t_order = 0.0;  // the ordering alone (part of t_analyse)
+  // Floating-point operations of the numeric factorisation, counted from the column counts of
+  // L: sum over columns of c (c + 1) multiply-adds (c = off-diagonal nonzeros) + c divisions.
+  double factor_flops() const;
 
  private:
   struct Impl;
