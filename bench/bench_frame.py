@@ -1,11 +1,14 @@
 """Frame benchmark: time of each stage, nnz of the factor and peak memory against N, and error
-against run time for SimplicialLDLT under three orderings and for alternatives on the same
+against run time for SimplicialLDLT under every ordering (frame.ORDERINGS but 'natural', METIS
+included where the build has it) and for alternatives on the same
 matrix (SciPy's spsolve; Eigen's conjugate gradient, Jacobi and incomplete-Cholesky
 preconditioned, at several tolerances, with the true residual recomputed). Then the stiff and
 extreme cases with and without diagonal scaling and iterative refinement.
 
     python bench/bench_frame.py            # N = 1e3, 1e4, 1e5 (~3 minutes)
     python bench/bench_frame.py --quick    # N <= 1e4
+    python bench/bench_frame.py --orderings --sizes 1e5 --out bench/results/frame-orderings.md
+                                           # the orderings alone (fill, flops, times), one run
 
 Writes bench/results/frame.md. Each N runs in a fresh subprocess (peak memory is its own).
 The reference solution is SimplicialLDLT (disk-amd) with 3 refinement steps.
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import subprocess
 import sys
@@ -25,7 +29,7 @@ import json, math, resource, sys, time
 import numpy as np
 import granpack
 from granpack import frame, _core
-n, kind = json.loads(sys.argv[1])
+n, kind, with_alternatives = json.loads(sys.argv[1])
 def rss():
     with open("/proc/self/statm") as fh:
         return int(fh.read().split()[1]) * resource.getpagesize() / 2**20
@@ -39,16 +43,33 @@ peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - base
 u_ref = ref.u.reshape(-1)
 def dev(u):
     return float(np.abs(u - u_ref).max() / np.abs(u_ref).max())
-for ordering in ("auto", "disk-amd", "nd", "amd"):
-    times = []
-    for _ in range(3):
-        t = time.perf_counter(); res = frame.analyze(p, G=G, nu=NU, P=P, ordering=ordering); times.append(time.perf_counter() - t)
-    rows.append(dict(method=f"SimplicialLDLT, {ordering}", total=sorted(times)[1], timings=res.timings,
-                     nnz=res.factor_nonzeros, residual=res.residual, backward=res.backward_error,
-                     deviation=dev(res.u.reshape(-1)), equilibrium=res.equilibrium_error))
-# the same matrix and load for the alternatives
 m = frame.members(p, G=G, nu=NU, P=P)
 c = m["contacts"]
+def core_frame(ordering):
+    return _core.Frame(p.n, p.centers[:, 0], p.centers[:, 1], c.i, c.j, c.normal[:, 0], c.normal[:, 1],
+                       m["length"], m["K"], m["L_t"], np.zeros(len(c), np.uint8), False, ordering, False, 1)
+orderings = [o for o in frame.ORDERINGS if o != "natural"]
+by = {o: [] for o in orderings}
+for _ in range(3):  # interleaved, so that a change of load on the machine hits every ordering alike
+    for ordering in orderings:
+        t, cpu = time.perf_counter(), time.thread_time()
+        res = frame.analyze(p, G=G, nu=NU, P=P, ordering=ordering)
+        by[ordering].append((time.perf_counter() - t, time.thread_time() - cpu, res))
+for ordering in orderings:
+    runs = sorted(by[ordering], key=lambda x: x[0])
+    res = runs[1][2]
+    med = lambda key: sorted(r[2].timings[key] for r in runs)[1]
+    fr = core_frame(ordering)  # the ordering time and the flop count, not in FrameResult
+    rows.append(dict(method=f"SimplicialLDLT, {ordering}", ordering=ordering, total=runs[1][0],
+                     cpu=sorted(r[1] for r in runs)[1],
+                     timings={k: med(k) for k in res.timings}, order=fr.order_time, flops=fr.factor_flops,
+                     nnz=res.factor_nonzeros, residual=res.residual, backward=res.backward_error,
+                     deviation=dev(res.u.reshape(-1)), equilibrium=res.equilibrium_error))
+    del fr
+if not with_alternatives:
+    print(json.dumps(dict(n=n, kind=kind, contacts=len(c), dofs=3 * p.n, peak_mb=peak, t_ref=t_ref, rows=rows)))
+    sys.exit()
+# the same matrix and load for the alternatives
 fr = _core.Frame(p.n, p.centers[:, 0], p.centers[:, 1], c.i, c.j, c.normal[:, 0], c.normal[:, 1],
                  m["length"], m["K"], m["L_t"], np.zeros(len(c), np.uint8), False, "disk-amd", True, 1)
 f = ref.loads.reshape(-1)
@@ -99,6 +120,22 @@ print(json.dumps(out))
 """
 
 
+def ordering_table(rows):
+    """Orderings side by side: fill, flops, ordering and factor time, rate, whole time."""
+    lines = ["| ordering | nnz(L) | factor flops | ordering | order + analyse | factorise | flop rate | "
+             "whole analyze (wall) | whole analyze (CPU) | backward error |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        if "flops" not in r:
+            continue
+        tm = r["timings"]
+        lines.append(f"| {r['ordering']} | {r['nnz']:,} | {r['flops'] / 1e9:.2f} G | {r['order'] * 1e3:.0f} ms | "
+                     f"{tm['analyse'] * 1e3:.0f} ms | {tm['factorise'] * 1e3:.0f} ms | "
+                     f"{r['flops'] / tm['factorise'] / 1e9:.2f} GF/s | {r['total'] * 1e3:.0f} ms | "
+                     f"{r['cpu'] * 1e3:.0f} ms | {r['backward']:.1e} |")
+    return lines
+
+
 def child(code, arg=None):
     cmd = [sys.executable, "-c", code] + ([json.dumps(arg)] if arg is not None else [])
     return json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
@@ -107,19 +144,24 @@ def child(code, arg=None):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--orderings", action="store_true",
+                    help="the orderings only (no iterative alternatives, no stiff cases)")
+    ap.add_argument("--sizes", type=lambda s: [int(float(v)) for v in s.split(",")],
+                    help="comma-separated N (default 1e3,1e4,1e5; --quick 1e3,1e4)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "frame.md"))
     args = ap.parse_args()
-    sizes = [1_000, 10_000] if args.quick else [1_000, 10_000, 100_000]
+    sizes = args.sizes or ([1_000, 10_000] if args.quick else [1_000, 10_000, 100_000])
     lines = [f"Measured {time.strftime('%Y-%m-%d')} on {platform.machine()}, Python "
-             f"{platform.python_version()}, command `python bench/bench_frame.py"
-             f"{' --quick' if args.quick else ''}`. Packings `pack(N, 'G', r_max=0.4/sqrt(N), "
+             f"{platform.python_version()}, command `python {' '.join(['bench/bench_frame.py'] + sys.argv[1:])}`. "
+             f"Load average at the start: {' '.join(f'{x:.1f}' for x in os.getloadavg())} on "
+             f"{os.cpu_count()} cores (the machine was shared). Packings `pack(N, 'G', r_max=0.4/sqrt(N), "
              "theta=0.4, seed=1)` (and 'S', theta 0: one size, more contacts), G = 1e6, nu = 0.3, "
              "P = 0.01, self-weight. Times are medians of 3 (whole `frame.analyze`, Python "
              "included); residual = ||Ku - f||_inf / ||f||_inf (recomputed for every method); "
              "deviation = ||u - u_ref||_inf / ||u_ref||_inf.\n"]
     for n in sizes:
         for kind in ("G", "S"):
-            o = child(CHILD, [n, kind])
+            o = child(CHILD, [n, kind, not args.orderings])
             print(f"N={n} {kind}: {o['contacts']} contacts, {o['dofs']} dofs, peak {o['peak_mb']:.0f} MB", flush=True)
             lines.append(f"\n**N = {n:,} ({'G, theta 0.4' if kind == 'G' else 'S, theta 0'}):** "
                          f"{o['contacts']:,} contacts, {o['dofs']:,} unknowns, peak memory of one "
@@ -141,6 +183,15 @@ def main():
                              f"| {r['method']}{note} | {r['total'] * 1e3:.0f} ms | {stage} | — | "
                              f"{r['residual']:.1e} | — | {r['deviation']:.1e} |")
                 print("  ", lines[-1], flush=True)
+            lines.append("\nOrderings (medians of 3, interleaved; flops counted from the column counts of L; "
+                         "CPU = this thread's CPU time):\n")
+            lines += ordering_table(o["rows"])
+            print("\n".join(lines[-len(o["rows"]) - 2:]), flush=True)
+    if args.orderings:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text("\n".join(lines) + "\n")
+        print(f"wrote {args.out}")
+        return
     stiff = child(STIFF)
     lines.append("\n**Stiff and extreme cases** (load: self-weight + Fig. 12; SimplicialLDLT, "
                  "the default ordering): backward error / relative residual / equilibrium error, without and "

@@ -271,10 +271,15 @@ namespace {
 // Exposes the column counts that SimplicialLDLT's symbolic analysis computes.
 struct FillProbe : Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> {
   int64_t fill() const { return m_nonZerosPerCol.cast<int64_t>().sum(); }
+  double flops() const { return m_nonZerosPerCol.cast<double>().squaredNorm(); }  // ~ factor work
 };
 
-// nnz of the node-level factor of the node graph in the given order (symbolic only).
-int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
+// Symbolic factor of the node graph in the given order: nnz and sum of squared column counts.
+struct NodeSymbolic {
+  int64_t fill;
+  double flops;
+};
+NodeSymbolic node_symbolic(const FrameModel& m, const std::vector<int64_t>& order) {
   const size_t n = m.n_nodes;
   std::vector<int64_t> pos(n);
   for (size_t k = 0; k < n; ++k) pos[order[k]] = static_cast<int64_t>(k);
@@ -286,7 +291,12 @@ int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
   A.setFromTriplets(t.begin(), t.end());
   FillProbe probe;
   probe.analyzePattern(A);
-  return probe.fill();
+  return {probe.fill(), probe.flops()};
+}
+
+// nnz of the node-level factor of the node graph in the given order (symbolic only).
+[[maybe_unused]] int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
+  return node_symbolic(m, order).fill;
 }
 
 const char* const kNoMetis =
@@ -318,9 +328,21 @@ std::vector<int64_t> metis_nodes(const FrameModel& m) {
 std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
   const size_t n = m.n_nodes;
   std::vector<int64_t> order;
-  if (how == Ordering::Auto) {  // the less fill of the two, predicted on the node graph
+  if (how == Ordering::Auto) {
+#ifdef GRANPACK_HAVE_METIS
+    // Measured (bench/results/frame-orderings.md): disk-amd is best on tree-like (frictional)
+    // networks, where METIS fills more and costs more; on dense ones (node factor > 10 entries
+    // per disk) METIS cuts the factor's flops by a fifth, worth its ordering time from 10^4 on.
+    std::vector<int64_t> a = order_nodes(m, Ordering::DiskAmd);
+    const NodeSymbolic sa = node_symbolic(m, a);
+    if (sa.fill <= 10 * static_cast<int64_t>(n)) return a;
+    std::vector<int64_t> b = metis_nodes(m);
+    return node_symbolic(m, b).flops < sa.flops ? b : a;
+#else
+    // without METIS: the less fill of disk-amd and nd, predicted on the node graph
     std::vector<int64_t> a = order_nodes(m, Ordering::DiskAmd), b = order_nodes(m, Ordering::NestedDissection);
     return node_fill(m, a) <= node_fill(m, b) ? a : b;
+#endif
   }
   if (how == Ordering::Metis || how == Ordering::MetisDof) {
 #ifdef GRANPACK_HAVE_METIS

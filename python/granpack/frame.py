@@ -143,8 +143,9 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     recursively, and reported in ``excluded``). ``ordering``: the fill-reducing order given to
     SimplicialLDLT: "disk-amd" (AMD on the disk graph, a disk's DOFs kept together), "nd"
     (geometric nested dissection on the disk centres, AMD inside small subdomains), "auto" (the
-    default: whichever of the two a symbolic analysis of the disk graph says fills less --
-    disk-amd on tree-like frictional packings, nd on dense frictionless ones), "amd" (Eigen's
+    default: disk-amd on tree-like frictional packings; on dense ones, where its symbolic factor
+    of the disk graph holds more than 10 entries per disk, METIS too, and whichever a symbolic
+    analysis predicts fewer flops for; without METIS, the less fill of disk-amd and nd), "amd" (Eigen's
     AMD on the DOF graph), "natural" (the disks' own order, for an order computed elsewhere:
     renumber the packing's disks by it), "metis" (METIS nested dissection of the disk graph) or
     "metis-dof" (METIS on the DOF graph, through Eigen's MetisOrdering); the two METIS orders
