@@ -129,7 +129,8 @@ def ordering_table(rows):
         if "flops" not in r:
             continue
         tm = r["timings"]
-        lines.append(f"| {r['ordering']} | {r['nnz']:,} | {r['flops'] / 1e9:.2f} G | {r['order'] * 1e3:.0f} ms | "
+        lines.append(f"| {r['ordering']} | {r['nnz']:,} | {r['flops'] / 1e9:.2f} G | "
+                     f"{'(in analyse)' if r['ordering'] == 'amd' else format(r['order'] * 1e3, '.0f') + ' ms'} | "
                      f"{tm['analyse'] * 1e3:.0f} ms | {tm['factorise'] * 1e3:.0f} ms | "
                      f"{r['flops'] / tm['factorise'] / 1e9:.2f} GF/s | {r['total'] * 1e3:.0f} ms | "
                      f"{r['cpu'] * 1e3:.0f} ms | {r['backward']:.1e} |")
