@@ -159,7 +159,10 @@ def deposition_stage(quick):
                "call). Deviation: the largest centre difference from the pure-Python oracle, over "
                "a whole replay where feasible, else disk by disk (the oracle places disk k onto "
                "the engine's first k disks) on a sample; over r_max. Overlap and support gap are "
-               "computed from the deposit alone (KD-tree over all pairs; supports as recorded)."))
+               "computed from the deposit alone (KD-tree over all pairs; supports as recorded). "
+               "A support may touch within the tie tolerance of SPEC 3.6, tau = 1e-12 of the "
+               "scene's extent (about the width: 3.7 at N = 1e3, 37 at 1e5), so gaps up to "
+               "tau / (r_i + r_j), 1e-10 .. 1e-9 here, are within the rule; overlaps are not."))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -391,8 +394,6 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     stamp = dict(machine=machine(), date=datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
                  command=" ".join(["python bench/report.py"] + (argv if argv is not None else sys.argv[1:])))
-    index = [f"# Error against run time, every stage", "",
-             f"Measured {stamp['date']} on {stamp['machine']}; command `{stamp['command']}`.", ""]
     for name in names:
         print(f"{name} ...", flush=True)
         st = STAGES[name](args.quick)
@@ -401,9 +402,16 @@ def main(argv=None):
         tmp = md.with_suffix(".md.tmp")  # a failed run leaves no half-written table
         tmp.write_text(table(name, st, stamp, png))
         tmp.replace(md)
-        index.append(f"- [{st.title}]({md.name}) — ![{name}]({png.name})")
         print(f"wrote {png} and {md}", flush=True)
-    (out / "report.md").write_text("\n".join(index) + "\n")
+    # the index lists every stage's table in the folder (a run of some stages keeps the others)
+    index = ["# Error against run time, every stage", "",
+             "Each table says when, where and by which command it was measured.", ""]
+    for name in STAGES:
+        md = out / f"report-{name}.md"
+        if md.exists():
+            title = md.read_text().splitlines()[0].lstrip("# ")
+            index += [f"- [{title}]({md.name})", "", f"  ![{name}](report-{name}.png)", ""]
+    (out / "report.md").write_text("\n".join(index))
     return 0
 
 

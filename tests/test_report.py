@@ -53,10 +53,13 @@ def test_quick_report_writes_every_stage(report, tmp_path):
     assert all(f"report-{s}.png" in index for s in ("deposition", "frame", "dummy"))
     assert not list(tmp_path.glob("*.tmp"))
     dep = (tmp_path / "report-deposition.md").read_text()
-    # an exact deposit: agrees with the oracle and meets its invariants to rounding
-    for col in ("deviation", "overlap", "gap"):
+    # an exact deposit: agrees with the oracle, no overlap beyond rounding, and every recorded
+    # support touches within the tie tolerance of SPEC 3.6 (1e-12 of the scene's extent, here
+    # about its width, over r_i + r_j >= 0.04)
+    width = report.square_scene(1_000)[2]
+    for col, bound in (("deviation", 1e-12), ("overlap", 1e-12), ("gap", 2e-12 * width / 0.04)):
         vals = numbers(dep, col, "C++ engine")
-        assert len(vals) == 4 and max(vals) <= 1e-12, (col, vals)
+        assert len(vals) == 4 and max(vals) <= bound, (col, vals)
     fr = (tmp_path / "report-frame.md").read_text()
     bwd = numbers(fr, "backward", "LDLT")
     assert bwd and max(bwd) <= 1e-15
