@@ -5,7 +5,8 @@
     python bench/report.py --stages frame --out /tmp/r
 
 Writes, into bench/results/ (or --out): report-<stage>.png and report-<stage>.md for every stage,
-and report.md listing them. Every figure and table states the machine, the command and the date.
+report-<stage>.json (the rows), and report.md listing them. Every figure and table states the
+machine, the command and the date.
 
 A stage is a function registered with @stage("name"): it takes `quick` and returns a Stage (rows
 of measurements, the error metrics to plot against time, and how to group rows into curves).
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import importlib.util
+import json
 import math
 import os
 import platform
@@ -365,7 +367,7 @@ def fmt(v):
 
 
 def table(name, st, stamp, png):
-    head = ["method", "N", "time"] + [k for k, _ in st.metrics] + [k for k, _ in st.columns]
+    head = ["method", "n", "time"] + [k for k, _ in st.metrics] + [k for k, _ in st.columns]
     names = ["method", "N", "run time"] + [k for k, _ in st.metrics] + [h for _, h in st.columns]
     lines = [f"# {st.title}", "",
              f"Measured {stamp['date']} on {stamp['machine']}; command `{stamp['command']}`.", "",
@@ -397,6 +399,7 @@ def main(argv=None):
     for name in names:
         print(f"{name} ...", flush=True)
         st = STAGES[name](args.quick)
+        (out / f"report-{name}.json").write_text(json.dumps(st.rows, indent=0))  # the raw rows
         png = figure(name, st, stamp, out)
         md = out / f"report-{name}.md"
         tmp = md.with_suffix(".md.tmp")  # a failed run leaves no half-written table

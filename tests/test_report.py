@@ -28,7 +28,7 @@ def numbers(md, column, method_prefix):
     for ln in lines[1:]:
         cells = [c.strip() for c in ln.strip("|").split("|")]
         if cells[0].startswith(method_prefix):
-            out.append(float(cells[k]))
+            out.append(float(cells[k].replace(",", "")))
     return out
 
 
@@ -56,6 +56,7 @@ def test_quick_report_writes_every_stage(report, tmp_path):
     # an exact deposit: agrees with the oracle, no overlap beyond rounding, and every recorded
     # support touches within the tie tolerance of SPEC 3.6 (1e-12 of the scene's extent, here
     # about its width, over r_i + r_j >= 0.04)
+    assert numbers(dep, "N", "C++ engine") == [200, 200, 1000, 1000]
     width = report.square_scene(1_000)[2]
     for col, bound in (("deviation", 1e-12), ("overlap", 1e-12), ("gap", 2e-12 * width / 0.04)):
         vals = numbers(dep, col, "C++ engine")
