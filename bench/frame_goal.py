@@ -39,11 +39,13 @@ def main():
     m = frame.members(p, **kw)
     c = m["contacts"]
     stages = {k: [] for k in ("order", "analyse", "assemble", "factorise")}
-    flops = 0.0
+    flops, build_cpu = 0.0, []
     for _ in range(args.repeats):
+        t = time.thread_time()
         fr = _core.Frame(p.n, p.centers[:, 0], p.centers[:, 1], c.i, c.j, c.normal[:, 0], c.normal[:, 1],
                          m["length"], m["K"], m["L_t"], np.zeros(len(c), np.uint8), False,
                          args.ordering, False, 1)
+        build_cpu.append(time.thread_time() - t)  # order + assemble + analyse + factorise
         stages["order"].append(fr.order_time)
         for k, v in fr.timings.items():
             stages[k].append(v)
@@ -56,7 +58,9 @@ def main():
     for k, v in stages.items():
         print(f"  {k:10s} best {min(v) * 1e3:7.0f} ms, median {statistics.median(v) * 1e3:7.0f} ms")
     best = min(stages["factorise"])
-    print(f"factorisation: {flops / 1e9:.2f} GFlop, {flops / best / 1e9:.2f} GFlop/s in the best run")
+    print(f"factorisation: {flops / 1e9:.2f} GFlop, {flops / best / 1e9:.2f} GFlop/s in the best run "
+          f"(wall); at least {flops / min(build_cpu) / 1e9:.2f} GFlop/s of thread CPU (the whole "
+          f"build, {min(build_cpu):.2f} s CPU at best, counted as factorisation)")
 
 
 if __name__ == "__main__":
