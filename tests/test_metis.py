@@ -1,5 +1,7 @@
 """METIS orderings of the frame (ordering='metis' / 'metis-dof') and the 'auto' choice."""
+import importlib.metadata
 import math
+import os
 import sys
 
 import numpy as np
@@ -11,11 +13,20 @@ from granpack import _core, frame
 KW = dict(G=1e6, nu=0.3, P=0.01)
 
 
-def test_build_found_metis_on_linux():
-    # cmeel-metis is a build requirement on Linux and macOS: a build that lost it is a bug
-    if sys.platform.startswith(("linux", "darwin")):
+def _cmeel_metis_installed():
+    try:
+        importlib.metadata.distribution("cmeel-metis")
+        return True
+    except importlib.metadata.PackageNotFoundError:
+        return False
+
+
+def test_build_found_metis():
+    # cmeel-metis is a build requirement on Linux and macOS: an isolated build (CI's) must find
+    # it, and so must a --no-build-isolation build in an environment that has it
+    if sys.platform.startswith(("linux", "darwin")) and (os.environ.get("CI") or _cmeel_metis_installed()):
         assert _core.HAVE_METIS
-        assert {"metis", "metis-dof"} <= set(frame.ORDERINGS)
+    assert ({"metis", "metis-dof"} <= set(frame.ORDERINGS)) == _core.HAVE_METIS
 
 
 needs_metis = pytest.mark.skipif(not _core.HAVE_METIS, reason="this build has no METIS")
@@ -63,3 +74,10 @@ def test_factor_flops_from_column_counts():
     assert f.factor_nonzeros == 12 * (n - 1) + 3
     assert f.factor_flops == 74 * (n - 1) + 11
     assert f.order_time >= 0.0
+
+
+def test_metis_refused_clearly_where_the_build_has_none(monkeypatch):
+    monkeypatch.setattr(_core, "HAVE_METIS", False)
+    p = granpack.pack(30, "S", seed=0)
+    with pytest.raises(ValueError, match="ordering='metis' needs METIS"):
+        frame.analyze(p, ordering="metis", **KW)
