@@ -318,7 +318,7 @@ def _set(key, k, v):
     (dict(n_nodes=0), "no nodes"),
     (dict(x=np.zeros(3)), "x and y must hold one value per node"),
     (dict(K=np.ones(2)), "member arrays have inconsistent lengths"),
-    (dict(ordering="metis"), "ordering must be"),
+    (dict(ordering="cholmod"), "ordering must be"),
 ])
 def test_core_frame_checks_its_own_input(small, change, match):
     with pytest.raises(ValueError, match=match):
