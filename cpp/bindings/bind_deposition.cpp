@@ -54,7 +54,11 @@ void bind_deposition(py::module_& m) {
   m.attr("LEFT_WALL") = granpack::kLeftWall;
   m.attr("RIGHT_WALL") = granpack::kRightWall;
   m.attr("NO_SUPPORT") = granpack::kNoSupport;
-  m.attr("TIE_TOLERANCE") = granpack::kTieTolerance;
+  m.attr("CONTACT_TOLERANCE") = granpack::kTouchRel;
+  m.attr("CONTACT_ULPS") = granpack::kTouchUlps;
+  m.attr("LENGTH_MIN") = granpack::kLengthMin;
+  m.attr("LENGTH_MAX") = granpack::kLengthMax;
+  m.attr("RESOLUTION") = granpack::kResolution;
   m.def("deposit", &deposit, py::arg("radii"), py::arg("x_drop"), py::arg("width"),
         py::arg("theta"), py::arg("cohesion"), py::arg("gs"), py::arg("walls"),
         py::arg("onto_radii"), py::arg("onto_centers"), py::arg("onto_stop"),

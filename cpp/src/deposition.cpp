@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -36,18 +35,14 @@ double wrap_from(double e, double lo) {
   return lo + t;
 }
 
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 Deposition::Deposition(const DepositionParams& params, double r_big, double x_lo, double x_hi,
                        const double* radii, size_t n)
-    : p_(params), tan_theta_(std::tan(params.theta)), grid_(r_big, x_lo, x_hi, radii, n) {}
+    : p_(params),
+      tan_theta_(std::tan(params.theta)),
+      grid_(r_big, x_lo, x_hi, radii, n),
+      extent_(params.walls ? params.width : 0.0) {}
 
 void Deposition::add_placed(double r, const Placement& p) {
   grid_.insert(static_cast<int32_t>(disks_.size()), p.centre.x, p.centre.y, r);
@@ -56,6 +51,7 @@ void Deposition::add_placed(double r, const Placement& p) {
   supports_.push_back(p.support[0]);
   supports_.push_back(p.support[1]);
   top_ = std::max(top_, p.centre.y + r);
+  extent_ = std::max(extent_, scene_extent(0.0, p.centre.x, p.centre.y, r));
 }
 
 void Deposition::reserve(size_t n) {
@@ -137,10 +133,12 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
   return c;
 }
 
-// Coulomb check of SPEC 3.3 for a disk resting at angle a from the top of its support.
+// Coulomb check of SPEC 3.3 for a disk resting at angle a from the top of its support, divided
+// by the weight W: W sin a <= W cos a tan(theta) + C. Without cohesion W drops out (a weight
+// that under- or overflows cannot decide); with it, C / W may be 0 or infinite, as it should.
 bool Deposition::stable_on(double r, double a) const {
-  const double w = p_.gs * kPi * r * r;
-  return w * std::sin(a) <= w * std::cos(a) * tan_theta_ + p_.cohesion;
+  const double c_per_w = p_.cohesion == 0.0 ? 0.0 : p_.cohesion / (p_.gs * kPi * r * r);
+  return std::sin(a) <= std::cos(a) * tan_theta_ + c_per_w;
 }
 
 Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a0, double tau,
@@ -156,19 +154,19 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   if (pos.y - r <= tau) {
     ev.push_back({a0, kRankFloor, kFloor});
   } else if (b.y - r <= tau) {
-    const double c = std::clamp((r - b.y) / reach, 0.0, 1.0);
-    ev.push_back({std::max(std::acos(c), a0), kRankFloor, kFloor});
+    const double u = std::clamp(r - b.y, 0.0, reach);
+    ev.push_back({std::max(angle_at_depth(u, reach), a0), kRankFloor, kFloor});
   }
   if (p_.walls) {
     const double gap = s > 0 ? p_.width - r - pos.x : pos.x - r;
-    const double q = s > 0 ? (p_.width - r - b.x) / reach : (b.x - r) / reach;
+    const double u = s > 0 ? p_.width - r - b.x : b.x - r;  // sideways run to the wall
     const int64_t wall = s > 0 ? kRightWall : kLeftWall;
     if (gap <= tau)
       ev.push_back({a0, kRankWall, wall});
-    else if (std::fabs(reach * (1.0 - q)) <= tau)  // reached at the equator: asin ill-conditioned
+    else if (std::fabs(reach - u) <= tau)  // reached at the equator, to within the tie
       ev.push_back({std::max(kHalfPi, a0), kRankWall, wall});
-    else if (q < 1.0)
-      ev.push_back({std::max(std::asin(q), a0), kRankWall, wall});
+    else if (u < reach)
+      ev.push_back({std::max(angle_at_offset(std::max(u, 0.0), reach), a0), kRankWall, wall});
   }
   ev.push_back({std::max(kHalfPi, a0), kRankEquator, kNoSupport});
   double arc_end = kInf;
@@ -217,7 +215,9 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
       first_disk = std::min(first_disk, e);
     }
   };
-  double lo = a0, step = std::max(r / reach, 1.0 / 64.0);
+  // First sub-arc: a radius of A long, or 1/64 rad when that is not much longer (a small disk on
+  // a big one would otherwise scan a box of thousands of its own cells at once).
+  double lo = a0, step = std::max(r / reach, std::min(1.0 / 64.0, 8.0 * r / reach));
   while (true) {
     const double hi = std::min(lo + step, a_max);
     const Vec2 p_lo = arc_point(b, reach, s, lo), p_hi = arc_point(b, reach, s, hi);
@@ -235,8 +235,7 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
 }
 
 Placement Deposition::drop(double r, double x_drop) {
-  const double tau =
-      kTieTolerance * std::max({p_.width, std::fabs(x_drop) + 2.0 * r, top_ + 2.0 * r});
+  const double tau = tie_tolerance(r, scale_for(r, x_drop));
   const int64_t self = static_cast<int64_t>(disks_.size());
   const long max_events = 100000 + 10 * static_cast<long>(disks_.size());
   Placement out;
@@ -306,36 +305,74 @@ Placement Deposition::drop(double r, double x_drop) {
   return out;
 }
 
+namespace {
+
+std::string at(const char* name, size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+
+// The caller is not trusted: every array is checked before the index is built.
+void check_inputs(const DepositionParams& params, const double* radii, const double* x_drop,
+                  size_t n, const PackingArrays& onto) {
+  const size_t m = onto.size();
+  if (onto.centres.size() != 2 * m || onto.stop.size() != m || onto.supports.size() != 2 * m)
+    throw std::invalid_argument("onto arrays have inconsistent lengths: " + std::to_string(m) +
+                                " radii, " + std::to_string(onto.centres.size()) + " centre coordinates, " +
+                                std::to_string(onto.stop.size()) + " stop codes, " +
+                                std::to_string(onto.supports.size()) + " support entries");
+  check_length("width", params.width);
+  if (!(params.theta >= 0.0 && params.theta < kHalfPi))
+    throw std::invalid_argument("theta must be in [0, pi/2), got " + fmt_double(params.theta));
+  if (!(params.cohesion >= 0.0) || !std::isfinite(params.cohesion))
+    throw std::invalid_argument("cohesion must be >= 0 and finite, got " + fmt_double(params.cohesion));
+  if (!(params.gs > 0.0) || !std::isfinite(params.gs))
+    throw std::invalid_argument("gs must be positive and finite, got " + fmt_double(params.gs));
+  double extent = params.walls ? params.width : 0.0;
+  for (size_t i = 0; i < m; ++i) {
+    const double r = onto.radii[i], x = onto.centres[2 * i], y = onto.centres[2 * i + 1];
+    check_length(at("onto.radii", i), r);
+    check_coordinate(at("onto.centers", i) + "[0]", x);
+    check_coordinate(at("onto.centers", i) + "[1]", y);
+    if (onto.stop[i] < 0 || onto.stop[i] > static_cast<int8_t>(Stop::Cradled))
+      throw std::invalid_argument(at("onto.stop_code", i) + " = " + std::to_string(onto.stop[i]) +
+                                  " is not a stop code (0 floor, 1 wall, 2 perched, 3 cradled)");
+    for (int k = 0; k < 2; ++k) {
+      const int64_t s = onto.supports[2 * i + k];
+      if (s < kNoSupport || s >= static_cast<int64_t>(i))
+        throw std::invalid_argument(at("onto.supports", i) + "[" + std::to_string(k) + "] = " +
+                                    std::to_string(s) + " points to no earlier disk nor a boundary "
+                                    "(-1 floor, -2 left wall, -3 right wall, -4 none)");
+    }
+    extent = std::max(extent, scene_extent(0.0, x, y, r));
+  }
+  for (size_t i = 0; i < m; ++i) check_resolution(at("onto.radii", i), onto.radii[i], extent);
+  for (size_t i = 0; i < n; ++i) {
+    const double r = radii[i], x = x_drop[i];
+    check_length(at("radii", i), r);
+    check_coordinate(at("x_drop", i), x);
+    if (params.walls && !(2.0 * r <= params.width))
+      throw std::invalid_argument(at("radii", i) + " = " + fmt_double(r) +
+                                  " exceeds half the width " + fmt_double(params.width));
+    if (params.walls && !(x >= r && x <= params.width - r))
+      throw std::invalid_argument(at("x_drop", i) + " = " + fmt_double(x) +
+                                  " is outside [r, width - r] for r = " + fmt_double(r));
+  }
+  // The resolution limit against the scene known before the first drop (the pile's growth is
+  // checked as it happens).
+  for (size_t i = 0; i < n; ++i) extent = std::max(extent, std::fabs(x_drop[i]) + radii[i]);
+  for (size_t i = 0; i < n; ++i) check_resolution(at("radii", i), radii[i], extent + radii[i]);
+}
+
+}  // namespace
+
 DepositionResult deposit(const DepositionParams& params, const double* radii,
                          const double* x_drop, size_t n, const PackingArrays& onto,
                          const std::function<bool(size_t)>& progress) {
+  check_inputs(params, radii, x_drop, n, onto);
   const size_t m = onto.size();
-  if (onto.centres.size() != 2 * m || onto.stop.size() != m || onto.supports.size() != 2 * m)
-    throw std::invalid_argument("onto arrays have inconsistent lengths");
-  if (!(params.width > 0.0) || !std::isfinite(params.width))
-    throw std::invalid_argument("width must be positive and finite, got " + fmt(params.width));
-  if (!(params.theta >= 0.0 && params.theta < kHalfPi))
-    throw std::invalid_argument("theta must be in [0, pi/2), got " + fmt(params.theta));
-  if (!(params.cohesion >= 0.0) || !std::isfinite(params.cohesion))
-    throw std::invalid_argument("cohesion must be >= 0 and finite, got " + fmt(params.cohesion));
-  if (!(params.gs > 0.0) || !std::isfinite(params.gs))
-    throw std::invalid_argument("gs must be positive and finite, got " + fmt(params.gs));
   double r_big = 0.0, x_lo = 0.0, x_hi = params.width;
   for (size_t i = 0; i < n; ++i) {
-    const double r = radii[i], x = x_drop[i];
-    if (!(r > 0.0) || !std::isfinite(r))
-      throw std::invalid_argument("radii[" + std::to_string(i) + "] must be positive, got " + fmt(r));
-    if (!std::isfinite(x))
-      throw std::invalid_argument("x_drop[" + std::to_string(i) + "] must be finite, got " + fmt(x));
-    if (params.walls && !(2.0 * r <= params.width))
-      throw std::invalid_argument("radii[" + std::to_string(i) + "] = " + fmt(r) +
-                                  " exceeds half the width " + fmt(params.width));
-    if (params.walls && !(x >= r && x <= params.width - r))
-      throw std::invalid_argument("x_drop[" + std::to_string(i) + "] = " + fmt(x) +
-                                  " is outside [r, width - r] for r = " + fmt(r));
-    r_big = std::max(r_big, r);
-    x_lo = std::min(x_lo, x - r);
-    x_hi = std::max(x_hi, x + r);
+    r_big = std::max(r_big, radii[i]);
+    x_lo = std::min(x_lo, x_drop[i] - radii[i]);
+    x_hi = std::max(x_hi, x_drop[i] + radii[i]);
   }
   for (size_t i = 0; i < m; ++i) {
     r_big = std::max(r_big, onto.radii[i]);
@@ -363,6 +400,14 @@ DepositionResult deposit(const DepositionParams& params, const double* radii,
       res.completed = false;
       break;
     }
+    // The pile may have grown beyond what this disk's size can resolve (a tall column).
+    const double scale = dep.scale_for(radii[i], x_drop[i]);
+    if (!(radii[i] >= kResolution * scale))
+      throw std::invalid_argument(at("radii", i) + " = " + fmt_double(radii[i]) +
+                                  " is below " + fmt_double(kResolution) + " of the scene scale " +
+                                  fmt_double(scale) +
+                                  " the packing has grown to: double precision cannot resolve "
+                                  "its contacts there");
     dep.drop(radii[i], x_drop[i]);
   }
   res.arrays = dep.release();

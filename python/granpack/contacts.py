@@ -38,9 +38,17 @@ class Contacts:
         return np.bincount(self.i, minlength=n) + np.bincount(self.j[self.j >= 0], minlength=n)
 
 
-def find(packing, rel_tol: float = 1e-9) -> Contacts:
-    """Contacts with gap <= rel_tol * (r_i + r_j) between disks, <= rel_tol * r_i to floor/walls."""
-    rel_tol = _validate.real("rel_tol", rel_tol, lo=0)
+# The rule deposition keeps its supports within (cpp limits.hpp): touching means a gap of at most
+# rel_tol (r_i + r_j) + CONTACT_ULPS * 2^-52 * scale, the scale being the packing's largest
+# |x| + r, y + r (and its width, with walls): what its stored coordinates can resolve.
+REL_TOL = _core.CONTACT_TOLERANCE
+
+
+def find(packing, rel_tol: float | None = None) -> Contacts:
+    """Contacts with gap <= rel_tol * (r_i + r_j) between disks (rel_tol * r_i to floor and walls),
+    plus the rounding allowance of the scene (see README, Numerical limits). The default rel_tol is
+    the engine's own, so every support a disk recorded at deposition is among the contacts."""
+    rel_tol = REL_TOL if rel_tol is None else _validate.real("rel_tol", rel_tol, lo=0, hi=1)
     i, j, nx, ny, gap = _core.find_contacts(packing.centers, packing.radii, packing.width,
                                             packing.walls, rel_tol)
     return Contacts(i, j, np.column_stack([nx, ny]), gap)

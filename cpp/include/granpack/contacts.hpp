@@ -15,8 +15,11 @@ struct ContactList {
   size_t size() const { return i.size(); }
 };
 
-// Contacts with gap <= rel_tol * (r_i + r_j) (disk pairs) or <= rel_tol * r_i (floor, walls),
-// ordered by i, then boundaries (floor, left, right) before disks, then j.
+// Contacts with gap <= touch_tolerance(r_i + r_j, scale, rel_tol) (disk pairs) or
+// touch_tolerance(r_i, scale, rel_tol) (floor, walls), scale being the packing's scene_extent:
+// the rule deposition's ties are kept within (limits.hpp), so with rel_tol = kTouchRel every
+// support a disk recorded is a contact. Ordered by i, then boundaries (floor, left, right)
+// before disks, then j. Inputs outside the numerical limits are std::invalid_argument.
 ContactList find_contacts(const double* centres, const double* radii, size_t n, double width,
                           bool walls, double rel_tol);
 

@@ -1,12 +1,15 @@
 // Sequential deposition of disks (SPEC section 3): each disk falls, rests, slides and stops by
 // the paper's rule, every event found analytically; placed disks never move.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <vector>
 
 #include "granpack/geometry.hpp"
 #include "granpack/grid.hpp"
+#include "granpack/limits.hpp"
 
 namespace granpack {
 
@@ -17,9 +20,6 @@ constexpr int64_t kFloor = -1;
 constexpr int64_t kLeftWall = -2;
 constexpr int64_t kRightWall = -3;
 constexpr int64_t kNoSupport = -4;
-
-// Events closer than this (relative to the scene's length scale) happen "at the same point".
-constexpr double kTieTolerance = 1e-12;
 
 struct DepositionParams {
   double width = 1.0;
@@ -58,6 +58,10 @@ class Deposition {
   Placement drop(double r, double x_drop);
 
   size_t size() const { return disks_.size(); }
+  // The scene scale while a disk of radius r dropped at x is placed: an upper bound on what it
+  // can reach (the placed disks' scene_extent, its drop, plus its own size). Ties and the
+  // resolution limit are measured against it.
+  double scale_for(double r, double x) const { return std::max(extent_, std::fabs(x) + r) + r; }
   // Room for n disks in all, so that growing never holds two copies of an array.
   void reserve(size_t n);
   // Hands over the arrays (the Deposition is empty afterwards).
@@ -84,6 +88,7 @@ class Deposition {
   std::vector<int8_t> stop_;
   std::vector<int64_t> supports_;
   double top_ = 0.0;  // highest disk top so far
+  double extent_;     // scene_extent of the placed disks (the width, with walls)
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
   mutable std::vector<uint32_t> seen_;                    // per disk: last slide that examined it
   mutable uint32_t stamp_ = 0;

@@ -29,17 +29,33 @@ inline Vec2 arc_velocity(int s, double a) { return {s * std::cos(a), -std::sin(a
 // reach_c about c: returns false if they do not cross; otherwise the centre angle alpha of c
 // seen from b (same convention as arc_point) and the half-width beta, so that the centre is
 // inside the circle about c exactly for |a - alpha| < beta (mod 2 pi). Circles that overlap by
-// no more than `graze` only graze: acos is ill-conditioned there and rounding alone would decide.
+// no more than `graze` only graze: rounding alone would decide whether they cross.
+// beta is the angle at b of the triangle with sides reach, dc (to c) and reach_c, by the
+// half-angle formula tan(beta/2) = sqrt((s-reach)(s-dc) / (s (s-reach_c))): each factor is a
+// plain difference of the sides, so a small disk (reach_c << reach) keeps its relative accuracy,
+// where the law of cosines (acos) would lose (reach / reach_c)^2 rounding units.
 inline bool arc_crossing(Vec2 b, double reach, int s, Vec2 c, double reach_c, double graze,
                          double& alpha, double& beta) {
   const double cx = c.x - b.x, cy = c.y - b.y;
   const double dc = std::sqrt(cx * cx + cy * cy);
-  if (dc == 0.0 || reach + reach_c - dc <= graze) return false;
-  const double k = (reach * reach + dc * dc - reach_c * reach_c) / (2.0 * reach * dc);
-  if (k >= 1.0 || k <= -1.0) return false;
+  const double f_overlap = (reach + reach_c) - dc;  // 2 (s - dc)
+  const double f_b = (reach_c - reach) + dc;        // 2 (s - reach)
+  const double f_c = (reach - reach_c) + dc;        // 2 (s - reach_c)
+  if (dc == 0.0 || f_overlap <= graze || f_b <= 0.0 || f_c <= 0.0) return false;
   alpha = std::atan2(s * cx, cy);
-  beta = std::acos(k);
+  beta = 2.0 * std::atan(std::sqrt((f_b * f_overlap) / ((reach + reach_c + dc) * f_c)));
   return true;
+}
+
+// Slide angle at which a centre on the circle of radius reach about a point `u` above it
+// (u = target height below the support's centre, 0 <= u <= reach) reaches that height: the
+// floor contact. atan2 of (sin, cos), with sin from the factored (reach - u)(reach + u).
+inline double angle_at_depth(double u, double reach) {
+  return std::atan2(std::sqrt((reach - u) * (reach + u)), u);
+}
+// Slide angle at which the centre has moved u sideways (0 <= u <= reach): the wall contact.
+inline double angle_at_offset(double u, double reach) {
+  return std::atan2(u, std::sqrt((reach - u) * (reach + u)));
 }
 
 }  // namespace granpack

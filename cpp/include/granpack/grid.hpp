@@ -33,8 +33,13 @@ struct GridLevel {
 
   int64_t col_of(double x) const { return floor_int(x * inv_h); }
   int64_t row_of(double y) const { return floor_int(std::max(y, 0.0) * inv_h); }
-  // floor() without a libm call (inlined; exact for the magnitudes of grid indices).
+  // floor() without a libm call (inlined; exact for the magnitudes of grid indices). Clamped to
+  // +-2^62 (NaN to the low end) so that the conversion is always defined; callers check their
+  // inputs, so no real cell index comes near it.
   static int64_t floor_int(double v) {
+    constexpr double kBig = 4611686018427387904.0;  // 2^62
+    if (!(v > -kBig)) return -static_cast<int64_t>(kBig);
+    if (!(v < kBig)) return static_cast<int64_t>(kBig);
     const int64_t i = static_cast<int64_t>(v);
     return i - (v < static_cast<double>(i));
   }

@@ -1,6 +1,7 @@
 """The deposition rule of SPEC section 3, in plain Python: every placed disk is checked at
 every step (no spatial index), every event is computed on its own and then ranked. This is the
-reference the C++ engine is tested against; it is written to be read, not to be fast.
+reference the C++ engine is tested against; it is written to be read, not to be fast. It shares
+no code with the package: its own checks, its own tolerances, its own formulas.
 """
 from __future__ import annotations
 
@@ -8,35 +9,104 @@ import math
 
 import numpy as np
 
-from ..packing import (FLOOR, LEFT_WALL, NO_SUPPORT, RIGHT_WALL, Packing, check_drops,
-                       check_scene)
+from ..packing import Packing  # the result container only
 
-TIE = 1e-12  # events within TIE * (length scale) happen at the same point
+FLOOR, LEFT_WALL, RIGHT_WALL, NO_SUPPORT = -1, -2, -3, -4
 FLOOR_STOP, WALL_STOP, PERCHED, CRADLED = 0, 1, 2, 3
 RANK = {"floor": 0, "wall": 1, "disk": 2, "equator": 3}
+# Numerical limits (README, "Numerical limits"): lengths in [1e-100, 1e100]; every radius at
+# least 5e-9 of the scene scale (largest |x| + r, y + r, and the width with walls).
+SMALLEST, LARGEST, RESOLVE = 1e-100, 1e100, 5e-9
+# Ties: events of a disk of radius r within 2.5e-10 r + 8 units of 2^-52 of the scene scale
+# happen at the same point (a quarter and an eighth of the contact rule, 1e-9 (r_i + r_j) +
+# 64 units).
+TIE_REL, TIE_ULPS, ULP = 2.5e-10, 8.0, 2.0 ** -52
 
 
 def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=True, onto=None,
             progress=None) -> Packing:
     """Same signature and result as :func:`granpack.deposit`."""
-    scene = check_scene(width, theta, cohesion, gs, walls)
-    r_new, x_new = check_drops(radii, x_drop, scene, onto)
+    scene = _scene(width, theta, cohesion, gs, walls)
     disks = []  # [x, y, r]
     stops, supports = [], []
     if onto is not None:
+        if onto.width != scene["width"] or onto.walls != scene["walls"]:
+            raise ValueError(f"onto has width={onto.width!r}, walls={onto.walls!r}, unlike the "
+                             f"new deposit (width={width!r}, walls={walls!r})")
         disks = [[float(c[0]), float(c[1]), float(r)] for c, r in zip(onto.centers, onto.radii)]
         stops = [int(s) for s in onto.stop_code]
         supports = [tuple(int(v) for v in s) for s in onto.supports]
-    for r, x in zip(r_new.tolist(), x_new.tolist()):
-        (cx, cy), stop, sup = _place(disks, r, x, scene)
+    extent = _onto_extent(disks, stops, supports, scene)
+    r_new, x_new = _drops(radii, x_drop, scene, extent)
+    for k, (r, x) in enumerate(zip(r_new, x_new)):
+        # the scene scale while this disk is placed: all it can reach
+        scale = max(extent, abs(x) + r) + r
+        if not r >= RESOLVE * scale:
+            raise ValueError(f"radii[{k}] = {r!r} is below {RESOLVE!r} of the scene scale {scale!r}")
+        (cx, cy), stop, sup = _place(disks, r, x, scene, scale)
         disks.append([cx, cy, r])
         stops.append(stop)
         supports.append(sup)
+        extent = max(extent, abs(cx) + r, abs(cy) + r)
     centers = np.array([[d[0], d[1]] for d in disks], dtype=np.float64).reshape(-1, 2)
     radii_all = np.array([d[2] for d in disks], dtype=np.float64)
     params = dict(scene, n=len(disks))
     return Packing(centers, radii_all, np.array(stops, np.int8),
                    np.array(supports, np.int64).reshape(-1, 2), params)
+
+
+def _real(name, v, ok):
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {v!r}") from None
+    if isinstance(v, bool) or not math.isfinite(f) or not ok(f):
+        raise ValueError(f"{name} is out of range, got {v!r}")
+    return f
+
+
+def _scene(width, theta, cohesion, gs, walls):
+    if walls not in (True, False):
+        raise ValueError(f"walls must be True or False, got {walls!r}")
+    return {"width": _real("width", width, lambda v: SMALLEST <= v <= LARGEST),
+            "theta": _real("theta", theta, lambda v: 0 <= v < math.pi / 2),
+            "cohesion": _real("cohesion", cohesion, lambda v: v >= 0),
+            "gs": _real("gs", gs, lambda v: v > 0),
+            "walls": bool(walls)}
+
+
+def _onto_extent(disks, stops, supports, scene):
+    extent = scene["width"] if scene["walls"] else 0.0
+    for k, ((x, y, r), stop, sup) in enumerate(zip(disks, stops, supports)):
+        if not (SMALLEST <= r <= LARGEST and abs(x) <= LARGEST and abs(y) <= LARGEST):
+            raise ValueError(f"onto disk {k} (x={x!r}, y={y!r}, r={r!r}) is outside the limits")
+        if stop not in (0, 1, 2, 3) or not all(-4 <= s < k for s in sup):
+            raise ValueError(f"onto disk {k} has stop {stop!r} and supports {sup!r}")
+        extent = max(extent, abs(x) + r, abs(y) + r)
+    for k, (x, y, r) in enumerate(disks):
+        if not r >= RESOLVE * extent:
+            raise ValueError(f"onto disk {k} radius {r!r} is below {RESOLVE!r} of the scene scale")
+    return extent
+
+
+def _drops(radii, x_drop, scene, extent):
+    r = [float(v) for v in np.asarray(radii, dtype=float).ravel()]
+    x = [float(v) for v in np.asarray(x_drop, dtype=float).ravel()]
+    if len(r) != len(x):
+        raise ValueError(f"radii and x_drop differ in length: {len(r)} and {len(x)}")
+    w = scene["width"]
+    for k, (rk, xk) in enumerate(zip(r, x)):
+        if not SMALLEST <= rk <= LARGEST:
+            raise ValueError(f"radii[{k}] = {rk!r} is outside [1e-100, 1e100]")
+        if not abs(xk) <= LARGEST:
+            raise ValueError(f"x_drop[{k}] = {xk!r} is not a finite number up to 1e100")
+        if scene["walls"] and not (2 * rk <= w and rk <= xk <= w - rk):
+            raise ValueError(f"disk {k} (r={rk!r}, x_drop={xk!r}) does not fit in the box")
+    extent = max([extent] + [abs(xk) + rk for rk, xk in zip(r, x)])
+    for k, rk in enumerate(r):
+        if not rk >= RESOLVE * (extent + rk):
+            raise ValueError(f"radii[{k}] = {rk!r} is below {RESOLVE!r} of the scene scale")
+    return r, x
 
 
 def _best(events, tol, highest):
@@ -47,11 +117,12 @@ def _best(events, tol, highest):
     return min(near, key=lambda e: (e[1], e[2]))
 
 
-def _place(disks, r, x, scene):
+def _place(disks, r, x, scene, scale):
     width, walls = scene["width"], scene["walls"]
-    top = max((d[1] + d[2] for d in disks), default=0.0)
-    tau = TIE * max(width, abs(x) + 2 * r, top + 2 * r)
+    tau = TIE_REL * r + TIE_ULPS * ULP * scale
+    # Coulomb's HS <= S divided by the weight, which then cannot under- or overflow the test
     weight = scene["gs"] * math.pi * r * r
+    c_over_w = scene["cohesion"] / weight if scene["cohesion"] > 0 else 0.0
     tan_theta = math.tan(scene["theta"])
     ax, ay = x, math.inf
     exclude = None
@@ -73,8 +144,7 @@ def _place(disks, r, x, scene):
         while True:
             bx, by, rb = disks[on]
             a0 = math.atan2(abs(ax - bx), ay - by)
-            hs = weight * math.sin(a0)
-            if hs <= weight * math.cos(a0) * tan_theta + scene["cohesion"]:
+            if math.sin(a0) <= math.cos(a0) * tan_theta + c_over_w:
                 return (ax, ay), PERCHED, (on, NO_SUPPORT)
             side = 1 if ax - bx >= 0 else -1
             reach = r + rb
@@ -109,18 +179,23 @@ def _arc_ends(ax, ay, r, bx, by, side, reach, a0, tau, tau_a, width, walls):
     if ay - r <= tau:
         ends.append((a0, RANK["floor"], FLOOR))
     elif by - r <= tau:  # the arc gets down to the floor before the equator
-        c = min(max((r - by) / reach, 0.0), 1.0)
-        ends.append((max(math.acos(c), a0), RANK["floor"], FLOOR))
+        # depth u below the support's centre: tan(a/2) = sqrt((reach - u) / (reach + u))
+        u = min(max(r - by, 0.0), reach)
+        ends.append((max(2.0 * math.atan2(math.sqrt(reach - u), math.sqrt(reach + u)), a0),
+                     RANK["floor"], FLOOR))
     if walls:
         wall = RIGHT_WALL if side > 0 else LEFT_WALL
         gap = width - r - ax if side > 0 else ax - r
-        q = (width - r - bx) / reach if side > 0 else (bx - r) / reach
+        run = width - r - bx if side > 0 else bx - r  # sideways run to the wall
         if gap <= tau:
             ends.append((a0, RANK["wall"], wall))
-        elif abs(reach * (1.0 - q)) <= tau:  # the wall is reached at the equator
+        elif abs(reach - run) <= tau:  # the wall is reached at the equator
             ends.append((max(math.pi / 2, a0), RANK["wall"], wall))
-        elif q < 1.0:
-            ends.append((max(math.asin(q), a0), RANK["wall"], wall))
+        elif run < reach:
+            # sin a = run / reach: tan(a/2) = run / (reach + cos a * reach)
+            run = max(run, 0.0)
+            a = 2.0 * math.atan2(run, reach + math.sqrt((reach - run) * (reach + run)))
+            ends.append((max(a, a0), RANK["wall"], wall))
     ends.append((max(math.pi / 2, a0), RANK["equator"], NO_SUPPORT))
     return ends
 
@@ -135,13 +210,19 @@ def _disk_events(disks, on, ax, ay, r, bx, by, side, reach, a0, tau, tau_a, arc_
         dc = math.hypot(cx - bx, cy - by)
         if dc > reach + reach_c or dc == 0.0:
             continue
-        # The centre is inside the circle of radius reach_c about C for |a - alpha| < beta.
-        k = (reach * reach + dc * dc - reach_c * reach_c) / (2.0 * reach * dc)
-        # circles overlapping by no more than tau only graze (acos is ill-conditioned there)
-        crosses = -1.0 < k < 1.0 and reach + reach_c - dc > tau
+        # The centre is inside the circle of radius reach_c about C for |a - alpha| < beta, beta
+        # the angle at B of the triangle (reach, dc, reach_c): atan2 of its sine (Heron: each
+        # factor a difference of sides, exact for a small C) and its cosine (law of cosines,
+        # whose rounding only matters where the cosine is not near +-1).
+        f1, f2 = reach + reach_c - dc, dc - reach + reach_c
+        f3 = dc + reach - reach_c
+        # circles overlapping by no more than tau only graze: rounding would decide
+        crosses = f1 > tau and f2 > 0.0 and f3 > 0.0
         if crosses:
             alpha = math.atan2(side * (cx - bx), cy - by)
-            entry = _wrap(alpha - math.acos(k), a0 - tau_a)
+            beta = math.atan2(math.sqrt(f1 * f2) * math.sqrt(f3 * (reach + reach_c + dc)),
+                              reach * reach + dc * dc - reach_c * reach_c)
+            entry = _wrap(alpha - beta, a0 - tau_a)
         gap = math.hypot(ax - cx, ay - cy) - reach_c
         e = math.inf
         if gap <= tau:  # touching now: an event at once if the motion presses into C
