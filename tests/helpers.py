@@ -29,32 +29,57 @@ def random_scene(rng: np.random.Generator, n_max: int = 250):
     return r, x, kw
 
 
-def check_invariants(p: granpack.Packing, rel: float = 1e-9) -> None:
+ULP = 2.0 ** -52
+
+
+def scene_scale(p: granpack.Packing) -> float:
+    """The packing's largest |x| + r, y + r (and width, with walls): what its coordinates resolve."""
+    if p.n == 0:
+        return p.width if p.walls else 0.0
+    ext = max(float((np.abs(p.centers[:, 0]) + p.radii).max()),
+              float((np.abs(p.centers[:, 1]) + p.radii).max()))
+    return max(ext, p.width) if p.walls else ext
+
+
+def touch_tol(r_sum, scale):
+    """The README's touching rule, written out here: 1e-9 (r_i + r_j) + 64 units of 2^-52 of the
+    scene scale (a boundary counts as radius 0)."""
+    return 1e-9 * r_sum + 64 * ULP * scale
+
+
+def check_invariants(p: granpack.Packing, contacts: bool = True) -> None:
     """No overlap, inside the box, every disk touching what its stop reason says, and the
-    Coulomb inequality HS <= S for perched disks."""
+    Coulomb inequality HS <= S for perched disks -- all to the touching rule, relative to the
+    disks' own sizes (plus what the scene's coordinates can resolve). With ``contacts``, every
+    recorded support is among ``p.contacts()``."""
     from scipy.spatial import cKDTree
 
     c, r = p.centers, p.radii
-    scale = max(p.width, float(np.abs(c).max()) if p.n else 1.0)
-    assert np.all(c[:, 1] - r >= -rel * scale), "a disk is below the floor"
+    if p.n == 0:
+        return
+    scale = scene_scale(p)
+    tol_r = touch_tol(r, scale)
+    assert np.all(c[:, 1] - r >= -tol_r), "a disk is below the floor"
     if p.walls:
-        assert np.all(c[:, 0] - r >= -rel * scale), "a disk is through the left wall"
-        assert np.all(c[:, 0] + r <= p.width + rel * scale), "a disk is through the right wall"
-    pairs = cKDTree(c).query_pairs(2 * r.max(), output_type="ndarray")
+        assert np.all(c[:, 0] - r >= -tol_r), "a disk is through the left wall"
+        assert np.all(c[:, 0] + r <= p.width + tol_r), "a disk is through the right wall"
+    pairs = cKDTree(c).query_pairs(2 * float(r.max()), output_type="ndarray")  # holds every touching pair
     if len(pairs):
         i, j = pairs.T
         gap = np.hypot(*(c[i] - c[j]).T) - (r[i] + r[j])
-        assert gap.min() >= -rel * (r[i] + r[j]).max(), f"overlap {gap.min():.3g}"
+        bad = gap < -touch_tol(r[i] + r[j], scale)
+        assert not bad.any(), (f"overlap {gap[bad].min():.3g} between {i[bad][0]} and {j[bad][0]} "
+                               f"(radii {r[i[bad][0]]:.3g}, {r[j[bad][0]]:.3g})")
 
     def touches(k, s):
         if s == granpack.FLOOR:
-            return abs(c[k, 1] - r[k]) <= rel * scale
+            return abs(c[k, 1] - r[k]) <= touch_tol(r[k], scale)
         if s == granpack.LEFT_WALL:
-            return abs(c[k, 0] - r[k]) <= rel * scale
+            return abs(c[k, 0] - r[k]) <= touch_tol(r[k], scale)
         if s == granpack.RIGHT_WALL:
-            return abs(p.width - c[k, 0] - r[k]) <= rel * scale
+            return abs(p.width - c[k, 0] - r[k]) <= touch_tol(r[k], scale)
         assert 0 <= s < k, f"disk {k} supported by a later disk {s}"
-        return abs(math.dist(c[k], c[s]) - r[k] - r[s]) <= rel * (r[k] + r[s])
+        return abs(math.dist(c[k], c[s]) - r[k] - r[s]) <= touch_tol(r[k] + r[s], scale)
 
     stop = p.stop
     expect_second = {"floor": None, "wall": (granpack.LEFT_WALL, granpack.RIGHT_WALL),
@@ -69,7 +94,8 @@ def check_invariants(p: granpack.Packing, rel: float = 1e-9) -> None:
         elif stop[k] == "cradled":
             assert s0 >= 0 and s1 >= 0
             lo, hi = sorted((c[s0, 0], c[s1, 0]))
-            assert lo - rel * scale <= c[k, 0] <= hi + rel * scale, f"disk {k} not bracketed"
+            tol = touch_tol(r[k], scale)
+            assert lo - tol <= c[k, 0] <= hi + tol, f"disk {k} not bracketed"
         else:
             assert s0 >= 0 and s1 in expect_second[stop[k]]
         if stop[k] == "perched":
@@ -77,3 +103,21 @@ def check_invariants(p: granpack.Packing, rel: float = 1e-9) -> None:
             a = math.atan2(abs(dx), dy)
             w = p.gs * math.pi * r[k] ** 2
             assert w * math.sin(a) <= w * math.cos(a) * math.tan(p.theta) + p.cohesion + 1e-12 * w
+    if contacts:
+        missing = missing_supports(p)
+        assert not missing, f"{len(missing)} supports are not contacts, e.g. {missing[:3]}"
+
+
+def missing_supports(p: granpack.Packing) -> list:
+    """Recorded supports (disk k, support s) that ``p.contacts()`` does not list."""
+    con = p.contacts()
+    have = set(zip(con.i.tolist(), con.j.tolist()))
+    out = []
+    for k, (s0, s1) in enumerate(p.supports.tolist()):
+        for s in (s0, s1):
+            if s == granpack.NO_SUPPORT:
+                continue
+            pair = (s, k) if s >= 0 else (k, s)
+            if pair not in have:
+                out.append((k, s))
+    return out

@@ -37,9 +37,9 @@ def test_same_seed_same_arrays():
 
 
 def test_far_apart_drops_and_wide_boxes_stay_small():
-    """An extent of 10^8 disk diameters must not allocate a dense grid of that many columns."""
-    p = granpack.deposit([0.01, 0.01], [0.0, 1e8], walls=False)
-    np.testing.assert_allclose(p.centers, [[0.0, 0.01], [1e8, 0.01]])
+    """An extent of 10^8 disk radii must not allocate a dense grid of that many columns."""
+    p = granpack.deposit([0.01, 0.01], [0.0, 1e6], walls=False)
+    np.testing.assert_allclose(p.centers, [[0.0, 0.01], [1e6, 0.01]], rtol=0, atol=0)
     rng = np.random.default_rng(4)
     r = rng.uniform(0.005, 0.01, 300)
     # two heaps 10^4 apart (10^6 cells of the small disks' grid: sparse columns); farther apart,

@@ -15,22 +15,22 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
                           double rel_tol) {
   if (!(rel_tol >= 0.0 && rel_tol <= 1.0))
     throw std::invalid_argument("rel_tol must be in [0, 1], got " + fmt_double(rel_tol));
-  if (walls) check_length("width", width);
+  if (walls) check_length(Param{"width"}, width);
   ContactList out;
   if (n == 0) return out;
   // The caller is not trusted: a NaN or huge coordinate would send the grid out of range.
   double r_big = 0.0, x_lo = c[0], x_hi = c[0], scale = walls ? width : 0.0;
   for (size_t k = 0; k < n; ++k) {
-    const std::string at = "[" + std::to_string(k) + "]";
-    check_length("radii" + at, r[k]);
-    check_coordinate("centers" + at + "[0]", c[2 * k]);
-    check_coordinate("centers" + at + "[1]", c[2 * k + 1]);
+    const auto i = static_cast<long long>(k);
+    check_length(Param{"radii", i}, r[k]);
+    check_coordinate(Param{"centers", i, "[0]"}, c[2 * k]);
+    check_coordinate(Param{"centers", i, "[1]"}, c[2 * k + 1]);
     r_big = std::max(r_big, r[k]);
     x_lo = std::min(x_lo, c[2 * k]);
     x_hi = std::max(x_hi, c[2 * k]);
     scale = std::max(scale, scene_extent(0.0, c[2 * k], c[2 * k + 1], r[k]));
   }
-  for (size_t k = 0; k < n; ++k) check_resolution("radii[" + std::to_string(k) + "]", r[k], scale);
+  for (size_t k = 0; k < n; ++k) check_resolution(Param{"radii", static_cast<long long>(k)}, r[k], scale);
   DiskGrid grid(r_big, x_lo, x_hi, r, n);
   for (size_t k = 0; k < n; ++k) grid.insert(static_cast<int32_t>(k), c[2 * k], c[2 * k + 1], r[k]);
   auto add = [&](int64_t i, int64_t j, double nx, double ny, double gap) {

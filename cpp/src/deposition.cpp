@@ -96,12 +96,29 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
     if (!L.clamp_cols(c_lo, c_hi)) continue;
     // Columns from the one under the disk outwards, so the highest landing is found early and
     // prunes the rest; in each column, rows from its top down to where no landing can beat it.
+    // On a sparse level wider than the columns it holds, only the held ones (a big disk over a
+    // few small ones far apart).
+    const bool walk = L.sparse_range(c_lo, c_hi);
+    if (walk) {
+      held_.clear();
+      for (const auto& kv : L.by_col)
+        if (kv.first >= c_lo && kv.first <= c_hi) held_.push_back({kv.first, &kv.second});
+    }
     const int64_t c_mid = std::clamp(L.col_of(x), c_lo, c_hi);
-    for (int64_t k = 0; k <= 2 * std::max(c_mid - c_lo, c_hi - c_mid); ++k) {
-      const int64_t c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
-      if (c < c_lo || c > c_hi) continue;
-      const GridColumn* col = L.column(c);
-      if (!col) continue;
+    const int64_t count = walk ? static_cast<int64_t>(held_.size())
+                               : 2 * std::max(c_mid - c_lo, c_hi - c_mid) + 1;
+    for (int64_t k = 0; k < count; ++k) {
+      int64_t c;
+      const GridColumn* col;
+      if (walk) {
+        c = held_[k].first;
+        col = held_[k].second;
+      } else {
+        c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
+        if (c < c_lo || c > c_hi) continue;
+        col = L.column(c);
+        if (!col) continue;
+      }
       const double top = col->top;
       if (top == -kInf || top + r < best - tau) continue;  // a landing here is at most top + r
       const double edge = std::max({0.0, c * L.h - x, x - (c + 1) * L.h});
@@ -307,7 +324,10 @@ Placement Deposition::drop(double r, double x_drop) {
 
 namespace {
 
-std::string at(const char* name, size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+std::string at(const char* name, size_t i) { return Param{name, static_cast<long long>(i)}.str(); }
+Param el(const char* name, size_t i, const char* suffix = "") {
+  return Param{name, static_cast<long long>(i), suffix};
+}
 
 // The caller is not trusted: every array is checked before the index is built.
 void check_inputs(const DepositionParams& params, const double* radii, const double* x_drop,
@@ -318,7 +338,7 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
                                 " radii, " + std::to_string(onto.centres.size()) + " centre coordinates, " +
                                 std::to_string(onto.stop.size()) + " stop codes, " +
                                 std::to_string(onto.supports.size()) + " support entries");
-  check_length("width", params.width);
+  check_length(Param{"width"}, params.width);
   if (!(params.theta >= 0.0 && params.theta < kHalfPi))
     throw std::invalid_argument("theta must be in [0, pi/2), got " + fmt_double(params.theta));
   if (!(params.cohesion >= 0.0) || !std::isfinite(params.cohesion))
@@ -328,9 +348,9 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
   double extent = params.walls ? params.width : 0.0;
   for (size_t i = 0; i < m; ++i) {
     const double r = onto.radii[i], x = onto.centres[2 * i], y = onto.centres[2 * i + 1];
-    check_length(at("onto.radii", i), r);
-    check_coordinate(at("onto.centers", i) + "[0]", x);
-    check_coordinate(at("onto.centers", i) + "[1]", y);
+    check_length(el("onto.radii", i), r);
+    check_coordinate(el("onto.centers", i, "[0]"), x);
+    check_coordinate(el("onto.centers", i, "[1]"), y);
     if (onto.stop[i] < 0 || onto.stop[i] > static_cast<int8_t>(Stop::Cradled))
       throw std::invalid_argument(at("onto.stop_code", i) + " = " + std::to_string(onto.stop[i]) +
                                   " is not a stop code (0 floor, 1 wall, 2 perched, 3 cradled)");
@@ -343,11 +363,11 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
     }
     extent = std::max(extent, scene_extent(0.0, x, y, r));
   }
-  for (size_t i = 0; i < m; ++i) check_resolution(at("onto.radii", i), onto.radii[i], extent);
+  for (size_t i = 0; i < m; ++i) check_resolution(el("onto.radii", i), onto.radii[i], extent);
   for (size_t i = 0; i < n; ++i) {
     const double r = radii[i], x = x_drop[i];
-    check_length(at("radii", i), r);
-    check_coordinate(at("x_drop", i), x);
+    check_length(el("radii", i), r);
+    check_coordinate(el("x_drop", i), x);
     if (params.walls && !(2.0 * r <= params.width))
       throw std::invalid_argument(at("radii", i) + " = " + fmt_double(r) +
                                   " exceeds half the width " + fmt_double(params.width));
@@ -358,7 +378,7 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
   // The resolution limit against the scene known before the first drop (the pile's growth is
   // checked as it happens).
   for (size_t i = 0; i < n; ++i) extent = std::max(extent, std::fabs(x_drop[i]) + radii[i]);
-  for (size_t i = 0; i < n; ++i) check_resolution(at("radii", i), radii[i], extent + radii[i]);
+  for (size_t i = 0; i < n; ++i) check_resolution(el("radii", i), radii[i], extent + radii[i]);
 }
 
 }  // namespace

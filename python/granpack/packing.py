@@ -273,6 +273,8 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
             raise ValueError(f"r_max must be given for gradation {g.name!r}, got None")
         r_max = g.r_max
     r_max = _validate.real("r_max", r_max, lo=0, lo_open=True)
+    if not _core.LENGTH_MIN <= r_max <= _core.LENGTH_MAX:  # the engine's limits (README)
+        raise ValueError(f"r_max = {r_max!r} is outside [1e-100, 1e100], the lengths granpack accepts")
     width = _validate.real("width", width, lo=0, lo_open=True)
     if drop_window is None:
         lo, hi = 0.0, width

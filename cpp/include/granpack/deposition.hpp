@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "granpack/geometry.hpp"
@@ -90,6 +91,7 @@ class Deposition {
   double top_ = 0.0;  // highest disk top so far
   double extent_;     // scene_extent of the placed disks (the width, with walls)
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
+  mutable std::vector<std::pair<int64_t, const GridColumn*>> held_;
   mutable std::vector<uint32_t> seen_;                    // per disk: last slide that examined it
   mutable uint32_t stamp_ = 0;
 };

@@ -50,6 +50,12 @@ struct GridLevel {
     hi = std::min(hi, col0 + static_cast<int64_t>(cols.size()) - 1);
     return lo <= hi;
   }
+  // A sparse level whose column range is wider than the columns it holds: walk the held ones
+  // instead of looking up every index of the range (a big disk, or a long slide, over a few
+  // small disks far apart).
+  bool sparse_range(int64_t lo, int64_t hi) const {
+    return sparse && hi - lo >= static_cast<int64_t>(by_col.size());
+  }
   // The column, or nullptr if it holds nothing yet.
   const GridColumn* column(int64_t c) const {
     if (!sparse) {
@@ -84,9 +90,20 @@ class DiskGrid {
       int64_t c_lo = L.col_of(xlo - L.r_bound), c_hi = L.col_of(xhi + L.r_bound);
       if (!L.clamp_cols(c_lo, c_hi)) continue;
       const int64_t r_lo = L.row_of(ylo - L.r_bound), r_hi = L.row_of(yhi + L.r_bound);
-      for (int64_t c = c_lo; c <= c_hi; ++c) {
-        const GridColumn* col = L.column(c);
-        if (!col) continue;
+      // A sparse level wider than the columns it holds: walk the held ones.
+      const bool walk = L.sparse_range(c_lo, c_hi);
+      auto it = L.by_col.begin();
+      for (int64_t c = c_lo; walk ? it != L.by_col.end() : c <= c_hi; ++c) {
+        const GridColumn* col;
+        if (walk) {
+          col = &it->second;
+          const int64_t held = it->first;
+          ++it;
+          if (held < c_lo || held > c_hi) continue;
+        } else {
+          col = L.column(c);
+          if (!col) continue;
+        }
         const int64_t top_row = std::min<int64_t>(r_hi, static_cast<int64_t>(col->rows.size()) - 1);
         for (int64_t row = std::max<int64_t>(r_lo, 0); row <= top_row; ++row)
           for (int32_t id = col->rows[row]; id >= 0; id = next_[id]) f(id);

@@ -44,32 +44,41 @@ inline double tie_tolerance(double r, double scale) {
   return 0.25 * kTouchRel * r + 0.125 * kTouchUlps * kEps * scale;
 }
 
-// The shortest of %.15g .. %.17g that reads back as v (0.1, not 0.10000000000000001).
+// The shortest %g that reads back as v (0.1, not 0.10000000000000001; only on error paths).
 inline std::string fmt_double(double v) {
   char buf[40];
-  for (int digits = 15; digits <= 17; ++digits) {
+  for (int digits = 1; digits <= 17; ++digits) {
     std::snprintf(buf, sizeof buf, "%.*g", digits, v);
     if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
 }
 
-// The checks every entry point runs on its inputs (std::invalid_argument names the parameter).
-inline void check_length(const std::string& name, double v) {
+// The checks every entry point runs on its inputs: std::invalid_argument naming the parameter
+// (name, or name[i] for an array element; the message is only built on failure).
+struct Param {
+  const char* name;
+  long long index = -1;
+  const char* suffix = "";
+  std::string str() const {
+    return index < 0 ? std::string(name) : std::string(name) + "[" + std::to_string(index) + "]" + suffix;
+  }
+};
+inline void check_length(const Param& p, double v) {
   if (!(v >= kLengthMin && v <= kLengthMax))
-    throw std::invalid_argument(name + " = " + fmt_double(v) +
+    throw std::invalid_argument(p.str() + " = " + fmt_double(v) +
                                 " is outside [1e-100, 1e100], the lengths granpack accepts "
                                 "(their squares must stay normal doubles)");
 }
-inline void check_coordinate(const std::string& name, double v) {
+inline void check_coordinate(const Param& p, double v) {
   if (!(std::fabs(v) <= kLengthMax))
-    throw std::invalid_argument(name + " = " + fmt_double(v) +
+    throw std::invalid_argument(p.str() + " = " + fmt_double(v) +
                                 " must be finite with magnitude at most 1e100");
 }
-inline void check_resolution(const std::string& name, double r, double scale) {
+inline void check_resolution(const Param& p, double r, double scale) {
   if (!(r >= kResolution * scale))
     throw std::invalid_argument(
-        name + " = " + fmt_double(r) + " is below " + fmt_double(kResolution) +
+        p.str() + " = " + fmt_double(r) + " is below " + fmt_double(kResolution) +
         " of the scene scale " + fmt_double(scale) +
         " (the largest |x| + r, y + r or width): double precision cannot resolve its contacts "
         "there; use larger disks, a smaller scene, or coordinates nearer 0");

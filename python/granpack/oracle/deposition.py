@@ -30,9 +30,11 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
     disks = []  # [x, y, r]
     stops, supports = [], []
     if onto is not None:
+        if not isinstance(onto, Packing):
+            raise ValueError(f"onto must be a Packing or None, got {type(onto).__name__}")
         if onto.width != scene["width"] or onto.walls != scene["walls"]:
-            raise ValueError(f"onto has width={onto.width!r}, walls={onto.walls!r}, unlike the "
-                             f"new deposit (width={width!r}, walls={walls!r})")
+            raise ValueError(f"onto has width={onto.width!r}, walls={onto.walls!r}; the new deposit "
+                             f"has width={scene['width']!r}, walls={scene['walls']!r}: they must match")
         disks = [[float(c[0]), float(c[1]), float(r)] for c, r in zip(onto.centers, onto.radii)]
         stops = [int(s) for s in onto.stop_code]
         supports = [tuple(int(v) for v in s) for s in onto.supports]
@@ -55,24 +57,39 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
                    np.array(supports, np.int64).reshape(-1, 2), params)
 
 
-def _real(name, v, ok):
+def _real(name, v, lo, hi=math.inf, lo_open=False, hi_open=False):
     try:
         f = float(v)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a real number, got {v!r}") from None
-    if isinstance(v, bool) or not math.isfinite(f) or not ok(f):
-        raise ValueError(f"{name} is out of range, got {v!r}")
+    if isinstance(v, bool) or not math.isfinite(f):
+        raise ValueError(f"{name} must be a finite real number, got {v!r}")
+    if f < lo or (lo_open and f == lo):
+        raise ValueError(f"{name} must be {'>' if lo_open else '>='} {lo}, got {v!r}")
+    if f > hi or (hi_open and f == hi):
+        raise ValueError(f"{name} must be {'<' if hi_open else '<='} {hi}, got {v!r}")
     return f
 
 
 def _scene(width, theta, cohesion, gs, walls):
-    if walls not in (True, False):
+    if walls is not True and walls is not False and not isinstance(walls, np.bool_):
         raise ValueError(f"walls must be True or False, got {walls!r}")
-    return {"width": _real("width", width, lambda v: SMALLEST <= v <= LARGEST),
-            "theta": _real("theta", theta, lambda v: 0 <= v < math.pi / 2),
-            "cohesion": _real("cohesion", cohesion, lambda v: v >= 0),
-            "gs": _real("gs", gs, lambda v: v > 0),
+    w = _real("width", width, 0, lo_open=True)
+    if not SMALLEST <= w <= LARGEST:
+        raise ValueError(f"width = {w!r} is outside [1e-100, 1e100]")
+    return {"width": w, "theta": _real("theta", theta, 0, math.pi / 2, hi_open=True),
+            "cohesion": _real("cohesion", cohesion, 0), "gs": _real("gs", gs, 0, lo_open=True),
             "walls": bool(walls)}
+
+
+def _floats(name, v):
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 1-D array of numbers, got {v!r}") from None
+    if a.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D array, got shape {a.shape}")
+    return [float(t) for t in a]
 
 
 def _onto_extent(disks, stops, supports, scene):
@@ -90,18 +107,27 @@ def _onto_extent(disks, stops, supports, scene):
 
 
 def _drops(radii, x_drop, scene, extent):
-    r = [float(v) for v in np.asarray(radii, dtype=float).ravel()]
-    x = [float(v) for v in np.asarray(x_drop, dtype=float).ravel()]
+    r, x = _floats("radii", radii), _floats("x_drop", x_drop)
     if len(r) != len(x):
-        raise ValueError(f"radii and x_drop differ in length: {len(r)} and {len(x)}")
+        raise ValueError(f"radii and x_drop must have the same length, got {len(r)} and {len(x)}")
     w = scene["width"]
-    for k, (rk, xk) in enumerate(zip(r, x)):
+    for k, rk in enumerate(r):
+        if not rk > 0 or rk == math.inf:
+            raise ValueError(f"radii[{k}] must be positive and finite, got {rk!r}")
         if not SMALLEST <= rk <= LARGEST:
             raise ValueError(f"radii[{k}] = {rk!r} is outside [1e-100, 1e100]")
+    for k, xk in enumerate(x):
+        if not math.isfinite(xk):
+            raise ValueError(f"x_drop[{k}] must be finite, got {xk!r}")
         if not abs(xk) <= LARGEST:
-            raise ValueError(f"x_drop[{k}] = {xk!r} is not a finite number up to 1e100")
-        if scene["walls"] and not (2 * rk <= w and rk <= xk <= w - rk):
-            raise ValueError(f"disk {k} (r={rk!r}, x_drop={xk!r}) does not fit in the box")
+            raise ValueError(f"x_drop[{k}] = {xk!r} is beyond 1e100")
+    if scene["walls"]:
+        for k, rk in enumerate(r):
+            if 2 * rk > w:
+                raise ValueError(f"radii[{k}] = {rk!r} is more than half the width {w!r}")
+        for k, (rk, xk) in enumerate(zip(r, x)):
+            if not rk <= xk <= w - rk:
+                raise ValueError(f"x_drop[{k}] = {xk!r} is outside [r, width - r] for r = {rk!r}")
     extent = max([extent] + [abs(xk) + rk for rk, xk in zip(r, x)])
     for k, rk in enumerate(r):
         if not rk >= RESOLVE * (extent + rk):
