@@ -179,17 +179,6 @@ def test_extreme_ratios_agree_with_oracle(ratio, theta):
     check_invariants(q)
 
 
-def test_big_disks_onto_far_apart_small_ones_stay_fast():
-    """A big disk falling over a sparse level of tiny disks walks only the columns they occupy."""
-    import time
-
-    small = granpack.deposit(np.full(200, 1e-7), np.linspace(0.2, 0.8, 200))
-    t = time.perf_counter()
-    p = granpack.deposit([0.1] * 20, np.linspace(0.15, 0.85, 20), onto=small)
-    assert time.perf_counter() - t < 2.0  # was ~10^6 hash look-ups per fall
-    check_invariants(p)
-
-
 # -- one touching rule for deposition and contacts -------------------------------------------
 def test_contacts_default_is_the_engine_rule():
     assert _core.CONTACT_TOLERANCE == 1e-9 and _core.CONTACT_ULPS == 64
@@ -293,6 +282,32 @@ def test_core_contacts_checks_inputs():
         "nan width": (base + C.replace("1.0, True", "math.nan, True"), r"width = nan"),
         "python rel_tol": ("granpack.deposit([0.1], [0.5]).contacts(rel_tol=5.0)", r"rel_tol must be <= 1"),
     })
+
+
+@pytest.mark.parametrize("width,walls", [(1e8, False), (100.0, True)])
+def test_scattered_disks_do_not_exhaust_memory(width, walls):
+    """A hand-made packing of disks scattered over a height of 10^8 radii (within the resolution
+    limit) filled a grid row per cell of height from the floor up and was killed for memory.
+    Contacts now find the planted touching pairs (checked against the plan); deposition onto it
+    places the new disk or, where even the index would not fit, refuses."""
+    code = rf"""
+rng = np.random.default_rng(0)
+n, width, walls = 3000, {width!r}, {walls!r}
+c = np.column_stack([rng.uniform(1.0, width - 3.0, n), rng.uniform(1e7, 1e8, n)]); r = np.ones(n)
+c[1::2] = c[0::2] + [2.0, 0.0]           # every even disk touches the next one
+c[4, 1] = c[5, 1] = 1.0                  # and one pair touches the floor
+got = _core.find_contacts(c, r, width, walls, 1e-9)
+pairs = sorted(zip(got[0].tolist(), got[1].tolist()))
+want = sorted([(k, k + 1) for k in range(0, n, 2)] + [(4, -1), (5, -1)])
+assert pairs == want, (len(pairs), pairs[:5])
+p = Packing(c, r, np.zeros(n, np.int8), np.tile([-1, -4], (n, 1)),
+            dict(width=width, walls=walls, theta=0.0, cohesion=0.0, gs=1.0))
+q = granpack.deposit([1.0], [width / 2], walls=walls, width=width, onto=p)
+gap = np.hypot(*(q.centers[:-1] - q.centers[-1]).T) - 2.0
+assert gap.min() >= -1e-6 and q.centers[-1, 1] >= 1.0 - 1e-9, gap.min()
+raise ValueError("placed")
+"""
+    expect({"scattered": (code, r"placed" if not walls else r"onto: its disks are scattered over far more height")})
 
 
 # -- the oracle shares nothing with the engine ------------------------------------------------

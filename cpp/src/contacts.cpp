@@ -31,8 +31,25 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     scale = std::max(scale, scene_extent(0.0, c[2 * k], c[2 * k + 1], r[k]));
   }
   for (size_t k = 0; k < n; ++k) check_resolution(Param{"radii", static_cast<long long>(k)}, r[k], scale);
+  // The grid, unless the disks are scattered over far more cells than a packing fills (then a
+  // sweep over x-sorted centres: slower on a pile, but memory stays proportional to the disks).
   DiskGrid grid(r_big, x_lo, x_hi, r, n);
-  for (size_t k = 0; k < n; ++k) grid.insert(static_cast<int32_t>(k), c[2 * k], c[2 * k + 1], r[k]);
+  bool use_grid = true;
+  try {
+    for (size_t k = 0; k < n; ++k) grid.insert(static_cast<int32_t>(k), c[2 * k], c[2 * k + 1], r[k]);
+  } catch (const std::length_error&) {
+    grid.clear();
+    use_grid = false;
+  }
+  std::vector<int32_t> by_x;
+  std::vector<double> xs;
+  if (!use_grid) {
+    by_x.resize(n);
+    for (size_t k = 0; k < n; ++k) by_x[k] = static_cast<int32_t>(k);
+    std::stable_sort(by_x.begin(), by_x.end(), [&](int32_t p, int32_t q) { return c[2 * p] < c[2 * q]; });
+    xs.resize(n);
+    for (size_t k = 0; k < n; ++k) xs[k] = c[2 * by_x[k]];
+  }
   auto add = [&](int64_t i, int64_t j, double nx, double ny, double gap) {
     out.i.push_back(i);
     out.j.push_back(j);
@@ -52,9 +69,18 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     }
     near.clear();
     const double reach = ra + touch_tolerance(ra + r_big, scale, rel_tol);
-    grid.visit_box(xa - reach, xa + reach, ya - reach, ya + reach, [&](int32_t b) {
-      if (static_cast<size_t>(b) > a) near.push_back(b);
-    });
+    if (use_grid) {
+      grid.visit_box(xa - reach, xa + reach, ya - reach, ya + reach, [&](int32_t b) {
+        if (static_cast<size_t>(b) > a) near.push_back(b);
+      });
+    } else {
+      const double far = reach + r_big;  // as the grid's box grown by its levels' radius bound
+      const auto lo = std::lower_bound(xs.begin(), xs.end(), xa - far) - xs.begin();
+      const auto hi = std::upper_bound(xs.begin(), xs.end(), xa + far) - xs.begin();
+      for (auto k = lo; k < hi; ++k)
+        if (static_cast<size_t>(by_x[k]) > a && std::fabs(c[2 * by_x[k] + 1] - ya) <= far)
+          near.push_back(by_x[k]);
+    }
     std::sort(near.begin(), near.end());
     for (int32_t b : near) {
       const double dx = c[2 * b] - xa, dy = c[2 * b + 1] - ya;

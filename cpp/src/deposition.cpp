@@ -126,11 +126,11 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
       const double rise = std::sqrt((reach - edge) * (reach + edge));  // max landing above a centre
       // Centres in this column lie at most top - r_min high.
       const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top - L.r_min, y0 + tau)),
-                                               static_cast<int64_t>(col->rows.size()) - 1);
-      for (int64_t row = row_hi; row >= 0; --row) {
+                                               col->row_end() - 1);
+      for (int64_t row = row_hi; row >= col->row0; --row) {
         // Centres in this row lie below (row + 1) h (a relative 1e-9 covers rounding in row_of).
         if ((row + 1) * L.h * (1.0 + 1e-9) + rise < best - tau) break;
-        for (int32_t id = col->rows[row]; id >= 0; id = grid_.next(id)) {
+        for (int32_t id = col->rows[row - col->row0]; id >= 0; id = grid_.next(id)) {
           if (id == exclude) continue;
           const Disk& d = disks_[id];
           const Vec2 b{d.x, d.y};
@@ -412,7 +412,14 @@ DepositionResult deposit(const DepositionParams& params, const double* radii,
     p.stop = static_cast<Stop>(onto.stop[i]);
     p.support[0] = onto.supports[2 * i];
     p.support[1] = onto.supports[2 * i + 1];
-    dep.add_placed(onto.radii[i], p);
+    try {
+      dep.add_placed(onto.radii[i], p);
+    } catch (const std::length_error&) {
+      throw std::invalid_argument(
+          "onto: its disks are scattered over far more height than they fill (disk " +
+          std::to_string(i) + " at y = " + fmt_double(p.centre.y) +
+          "): not a deposited packing, and too sparse for the spatial index");
+    }
   }
   constexpr size_t kProgressEvery = 4096;
   for (size_t i = 0; i < n; ++i) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace granpack {
 
@@ -78,16 +79,39 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
     col = &L.cols[static_cast<size_t>(c - L.col0)];
   }
   const int64_t row = L.row_of(y);
-  if (static_cast<int64_t>(col->rows.size()) <= row) col->rows.resize(static_cast<size_t>(row + 1), -1);
+  // Grow the column's row range to hold `row` (doubling, either way), within the budget.
+  const size_t budget = 16 * (std::max(expected_, inserted_) + 1) + (size_t{1} << 22);
+  auto charge = [&](size_t add) {
+    if (row_cells_ + add > budget)
+      throw std::length_error("disks spread over too many empty grid cells in height");
+    row_cells_ += add;
+  };
+  if (col->rows.empty()) {
+    charge(1);
+    col->row0 = row;
+    col->rows.assign(1, -1);
+  } else if (row < col->row0) {
+    const int64_t size = static_cast<int64_t>(col->rows.size());
+    const int64_t new0 = std::max<int64_t>(0, std::min(row, col->row0 - size));
+    charge(static_cast<size_t>(col->row0 - new0));
+    col->rows.insert(col->rows.begin(), static_cast<size_t>(col->row0 - new0), -1);
+    col->row0 = new0;
+  } else if (row >= col->row_end()) {
+    charge(static_cast<size_t>(row + 1 - col->row_end()));
+    col->rows.resize(static_cast<size_t>(row + 1 - col->row0), -1);
+  }
+  ++inserted_;
   if (static_cast<int32_t>(next_.size()) <= id) next_.resize(static_cast<size_t>(id) + 1, -1);
-  next_[id] = col->rows[row];
-  col->rows[row] = id;
+  int32_t& head = col->rows[static_cast<size_t>(row - col->row0)];
+  next_[id] = head;
+  head = id;
   col->top = std::max(col->top, y + r);
   L.r_min = L.count == 0 ? r : std::min(L.r_min, r);
   ++L.count;
 }
 
 void DiskGrid::clear() {
+  row_cells_ = inserted_ = 0;
   std::vector<GridLevel>().swap(levels_);
   std::vector<int32_t>().swap(next_);
 }

@@ -7,13 +7,18 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 #include <vector>
 
 namespace granpack {
 
 struct GridColumn {
-  std::vector<int32_t> rows;  // rows[row] = head disk id of that cell, or -1
+  // rows[k] = head disk id of the cell in row row0 + k, or -1: from the column's lowest disk up,
+  // so that small disks resting high on big ones do not fill the column from the floor.
+  int64_t row0 = 0;
+  std::vector<int32_t> rows;
+  int64_t row_end() const { return row0 + static_cast<int64_t>(rows.size()); }
   double top = -std::numeric_limits<double>::infinity();  // max(y + r) in the column
 };
 
@@ -104,9 +109,9 @@ class DiskGrid {
           col = L.column(c);
           if (!col) continue;
         }
-        const int64_t top_row = std::min<int64_t>(r_hi, static_cast<int64_t>(col->rows.size()) - 1);
-        for (int64_t row = std::max<int64_t>(r_lo, 0); row <= top_row; ++row)
-          for (int32_t id = col->rows[row]; id >= 0; id = next_[id]) f(id);
+        const int64_t top_row = std::min<int64_t>(r_hi, col->row_end() - 1);
+        for (int64_t row = std::max<int64_t>(r_lo, col->row0); row <= top_row; ++row)
+          for (int32_t id = col->rows[row - col->row0]; id >= 0; id = next_[id]) f(id);
       }
     }
   }
@@ -121,6 +126,10 @@ class DiskGrid {
   std::vector<double> cell_area_;  // per level: the area per disk expected, or 0
   std::vector<GridLevel> levels_;
   std::vector<int32_t> next_;
+  // Row cells allocated in all columns. A pile fills about one cell per disk; disks scattered
+  // over a height of millions of cells (a hand-made packing) would fill memory instead, so past
+  // a budget insert() throws std::length_error and the caller does without the grid.
+  size_t row_cells_ = 0, inserted_ = 0;
 };
 
 }  // namespace granpack
