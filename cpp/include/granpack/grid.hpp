@@ -43,8 +43,7 @@ struct GridLevel {
   // inputs, so no real cell index comes near it.
   static int64_t floor_int(double v) {
     constexpr double kBig = 4611686018427387904.0;  // 2^62
-    if (!(v > -kBig)) return -static_cast<int64_t>(kBig);
-    if (!(v < kBig)) return static_cast<int64_t>(kBig);
+    if (!(std::fabs(v) < kBig)) return v > 0.0 ? static_cast<int64_t>(kBig) : -static_cast<int64_t>(kBig);
     const int64_t i = static_cast<int64_t>(v);
     return i - (v < static_cast<double>(i));
   }
