@@ -5,7 +5,7 @@ end of the run); deposition and contacts share one touching rule."""
 import ast
 import inspect
 import json
-import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -16,7 +16,7 @@ import pytest
 import granpack
 from granpack import _core
 from granpack.packing import Packing
-from helpers import ULP, check_invariants, missing_supports, random_scene, scene_scale, touch_tol
+from helpers import ULP, check_invariants, missing_supports, random_scene, scene_scale
 
 
 def run_isolated(cases: dict) -> dict:
@@ -58,7 +58,6 @@ def expect(cases: dict):
     for name, (_, pattern) in cases.items():
         kind, msg = got[name]
         assert kind == "ValueError", f"{name}: expected ValueError, got {kind}: {msg}"
-        import re
         assert re.search(pattern, msg), f"{name}: message {msg!r} does not match {pattern!r}"
 
 
@@ -131,7 +130,7 @@ def test_scenes_near_the_resolution_limit_are_exact(x0, r, walls):
     n = 300
     radii = r * rng.uniform(0.5, 1.0, n)
     dx = rng.uniform(-15 * r, 15 * r, n)
-    width = 1.0 if walls else 1.0
+    width = 1.0
     centre = 0.5 if walls else x0
     p = granpack.deposit(radii, centre + dx, theta=0.3, walls=walls, width=width)
     assert scene_scale(p) * 5e-9 <= radii.min() * 1.0001

@@ -94,28 +94,25 @@ class DiskGrid {
       int64_t c_lo = L.col_of(xlo - L.r_bound), c_hi = L.col_of(xhi + L.r_bound);
       if (!L.clamp_cols(c_lo, c_hi)) continue;
       const int64_t r_lo = L.row_of(ylo - L.r_bound), r_hi = L.row_of(yhi + L.r_bound);
-      // A sparse level wider than the columns it holds: walk the held ones.
-      const bool walk = L.sparse_range(c_lo, c_hi);
-      auto it = L.by_col.begin();
-      for (int64_t c = c_lo; walk ? it != L.by_col.end() : c <= c_hi; ++c) {
-        const GridColumn* col;
-        if (walk) {
-          col = &it->second;
-          const int64_t held = it->first;
-          ++it;
-          if (held < c_lo || held > c_hi) continue;
-        } else {
-          col = L.column(c);
-          if (!col) continue;
-        }
-        const int64_t top_row = std::min<int64_t>(r_hi, col->row_end() - 1);
-        for (int64_t row = std::max<int64_t>(r_lo, col->row0); row <= top_row; ++row)
-          for (int32_t id = col->rows[row - col->row0]; id >= 0; id = next_[id]) f(id);
+      if (L.sparse_range(c_lo, c_hi)) {  // walk the held columns, not the whole range
+        for (const auto& kv : L.by_col)
+          if (kv.first >= c_lo && kv.first <= c_hi) visit_rows(kv.second, r_lo, r_hi, f);
+        continue;
+      }
+      for (int64_t c = c_lo; c <= c_hi; ++c) {
+        const GridColumn* col = L.column(c);
+        if (col) visit_rows(*col, r_lo, r_hi, f);
       }
     }
   }
 
  private:
+  template <class F>
+  void visit_rows(const GridColumn& col, int64_t r_lo, int64_t r_hi, F& f) const {
+    const int64_t top_row = std::min<int64_t>(r_hi, col.row_end() - 1);
+    for (int64_t row = std::max<int64_t>(r_lo, col.row0); row <= top_row; ++row)
+      for (int32_t id = col.rows[row - col.row0]; id >= 0; id = next_[id]) f(id);
+  }
   int octave_of(double r) const;
   int level_of(double r) const;
   double r_big_;
