@@ -318,3 +318,42 @@ def test_oracle_imports_only_the_result_container():
     assert package_imports == [("packing", ["Packing"])]
     plain = sorted(a.name for n in imports if isinstance(n, ast.Import) for a in n.names)
     assert plain == ["math", "numpy"]
+
+
+# -- any scale, any ratio: refused with a ValueError, or placed exactly ----------------------
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=120, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(exp_scale=st.integers(-130, 130), exp_ratio=st.floats(0, 10), exp_far=st.floats(0, 12),
+       n=st.integers(1, 25), walls=st.booleans(), theta=st.sampled_from([0.0, 0.4]),
+       seed=st.integers(0, 2**32 - 1))
+def test_any_scale_and_ratio_is_refused_or_exact(exp_scale, exp_ratio, exp_far, n, walls, theta, seed):
+    """Scenes of 10^-130..10^130 lengths, radius ratios to 10^10, drops up to 10^12 radii from
+    the origin: each is a ValueError or a packing that the oracle reproduces (stops, supports)
+    and that meets the touching rule everywhere."""
+    rng = np.random.default_rng(seed)
+    s = 10.0 ** exp_scale
+    r = s * 10.0 ** (-exp_ratio * rng.random(n))
+    if walls:
+        width = s * 10.0 ** (exp_far * rng.random()) * 2.0
+        if width > 1e300:
+            width = 1e300
+        x = r + rng.random(n) * np.maximum(width - 2 * r, 0.0)
+        kw = dict(width=width, walls=True)
+    else:
+        x = s * (10.0 ** exp_far) * (1 + 0.1 * rng.random(n))
+        kw = dict(walls=False)
+    try:
+        p = granpack.deposit(r, x, theta=theta, **kw)
+    except ValueError as e:
+        assert re.search(r"radii|x_drop|width|more than half|outside", str(e)), str(e)
+        with pytest.raises(ValueError):
+            granpack.oracle.deposit(r, x, theta=theta, **kw)
+        return
+    check_invariants(p)
+    q = granpack.oracle.deposit(r, x, theta=theta, **kw)
+    np.testing.assert_array_equal(p.stop_code, q.stop_code)
+    np.testing.assert_array_equal(p.supports, q.supports)
+    np.testing.assert_allclose(p.centers, q.centers, rtol=0, atol=64 * ULP * scene_scale(p))
