@@ -7,13 +7,18 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 #include <vector>
 
 namespace granpack {
 
 struct GridColumn {
-  std::vector<int32_t> rows;  // rows[row] = head disk id of that cell, or -1
+  // rows[k] = head disk id of the cell in row row0 + k, or -1: from the column's lowest disk up,
+  // so that small disks resting high on big ones do not fill the column from the floor.
+  int64_t row0 = 0;
+  std::vector<int32_t> rows;
+  int64_t row_end() const { return row0 + static_cast<int64_t>(rows.size()); }
   double top = -std::numeric_limits<double>::infinity();  // max(y + r) in the column
 };
 
@@ -33,8 +38,12 @@ struct GridLevel {
 
   int64_t col_of(double x) const { return floor_int(x * inv_h); }
   int64_t row_of(double y) const { return floor_int(std::max(y, 0.0) * inv_h); }
-  // floor() without a libm call (inlined; exact for the magnitudes of grid indices).
+  // floor() without a libm call (inlined; exact for the magnitudes of grid indices). Clamped to
+  // +-2^62 (NaN to the low end) so that the conversion is always defined; callers check their
+  // inputs, so no real cell index comes near it.
   static int64_t floor_int(double v) {
+    constexpr double kBig = 4611686018427387904.0;  // 2^62
+    if (!(std::fabs(v) < kBig)) return v > 0.0 ? static_cast<int64_t>(kBig) : -static_cast<int64_t>(kBig);
     const int64_t i = static_cast<int64_t>(v);
     return i - (v < static_cast<double>(i));
   }
@@ -44,6 +53,12 @@ struct GridLevel {
     lo = std::max(lo, col0);
     hi = std::min(hi, col0 + static_cast<int64_t>(cols.size()) - 1);
     return lo <= hi;
+  }
+  // A sparse level whose column range is wider than the columns it holds: walk the held ones
+  // instead of looking up every index of the range (a big disk, or a long slide, over a few
+  // small disks far apart).
+  bool sparse_range(int64_t lo, int64_t hi) const {
+    return sparse && hi - lo >= static_cast<int64_t>(by_col.size());
   }
   // The column, or nullptr if it holds nothing yet.
   const GridColumn* column(int64_t c) const {
@@ -79,17 +94,25 @@ class DiskGrid {
       int64_t c_lo = L.col_of(xlo - L.r_bound), c_hi = L.col_of(xhi + L.r_bound);
       if (!L.clamp_cols(c_lo, c_hi)) continue;
       const int64_t r_lo = L.row_of(ylo - L.r_bound), r_hi = L.row_of(yhi + L.r_bound);
+      if (L.sparse_range(c_lo, c_hi)) {  // walk the held columns, not the whole range
+        for (const auto& kv : L.by_col)
+          if (kv.first >= c_lo && kv.first <= c_hi) visit_rows(kv.second, r_lo, r_hi, f);
+        continue;
+      }
       for (int64_t c = c_lo; c <= c_hi; ++c) {
         const GridColumn* col = L.column(c);
-        if (!col) continue;
-        const int64_t top_row = std::min<int64_t>(r_hi, static_cast<int64_t>(col->rows.size()) - 1);
-        for (int64_t row = std::max<int64_t>(r_lo, 0); row <= top_row; ++row)
-          for (int32_t id = col->rows[row]; id >= 0; id = next_[id]) f(id);
+        if (col) visit_rows(*col, r_lo, r_hi, f);
       }
     }
   }
 
  private:
+  template <class F>
+  void visit_rows(const GridColumn& col, int64_t r_lo, int64_t r_hi, F& f) const {
+    const int64_t top_row = std::min<int64_t>(r_hi, col.row_end() - 1);
+    for (int64_t row = std::max<int64_t>(r_lo, col.row0); row <= top_row; ++row)
+      for (int32_t id = col.rows[row - col.row0]; id >= 0; id = next_[id]) f(id);
+  }
   int octave_of(double r) const;
   int level_of(double r) const;
   double r_big_;
@@ -99,6 +122,10 @@ class DiskGrid {
   std::vector<double> cell_area_;  // per level: the area per disk expected, or 0
   std::vector<GridLevel> levels_;
   std::vector<int32_t> next_;
+  // Row cells allocated in all columns. A pile fills about one cell per disk; disks scattered
+  // over a height of millions of cells (a hand-made packing) would fill memory instead, so past
+  // a budget insert() throws std::length_error and the caller does without the grid.
+  size_t row_cells_ = 0, inserted_ = 0;
 };
 
 }  // namespace granpack
