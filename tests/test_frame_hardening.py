@@ -220,9 +220,10 @@ def test_huge_loads_left_out_of_a_truss_are_named():
 
 
 def test_huge_radii_products_are_named():
-    p = hand_packing([[1e200, 1e200]], [1e200], width=2e200)
+    # radii near the engine's length limit (1e100): the product overflows, not the radius
+    p = hand_packing([[5e99, 4e99]], [4e99], width=1e100)
     with pytest.raises(ValueError, match=r"L_t \* length\^2 overflows"):
-        frame.analyze(p, G=1e100, nu=NU, P=1.0)
+        frame.analyze(p, G=1e200, nu=NU, P=1.0)
 
 
 # -- accuracy goals -------------------------------------------------------------------------------
