@@ -14,8 +14,8 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 def test_default_run_writes_fig9a(tmp_path, capsys):
     assert cli.main(["run", "--out", str(tmp_path / "out")]) == 0
     out = tmp_path / "out"
-    assert sorted(f.name for f in out.iterdir()) == ["packing.csv", "packing.npz", "packing.png",
-                                                     "summary.json"]
+    assert sorted(f.name for f in out.iterdir()) == ["manifest.json", "packing.csv", "packing.npz",
+                                                     "packing.png", "summary.json"]
     s = json.loads((out / "summary.json").read_text())
     assert s["n"] == 100 and s["params"]["gradation"] == "S" and s["params"]["seed"] == 0
     assert s["params"]["r_max"] == 0.04 and s["params"]["theta"] == 0.0
@@ -52,7 +52,15 @@ def test_seven_examples_exist():
     ("[pack]\ntheta = 0.1\n", "missing key 'pack.n'"),
     ("[pack]\nn = 10\ngradation = {sizes = [0, 1], fractions = [0, 2]}\n", "end at F = 1"),
     ("[pack\n", "not valid TOML"),
-    ("[pack]\nn = 10\ntheta = 3.0\n", "theta must be <"),
+    ("[pack]\nn = 10\ntheta = 3.0\n", "pack.theta = 3.0 must be in [0, pi/2) radians"),
+    ("[pack]\nn = -1\n", "pack.n = -1 must be >= 0 disks"),
+    ("[pack]\nn = 10\ncohesion = -0.1\n", "pack.cohesion = -0.1 must be >= 0"),
+    ("[pack]\nn = 10\ngs = 0\n", "pack.gs = 0 must be > 0"),
+    ("[pack]\nn = 10\ndrop_window = [0.6, 0.2]\n", "pack.drop_window = [0.6, 0.2] must be"),
+    ("[pack]\nn = 10\ngradation = 'M'\nwidth = 0.2\n",
+     "pack.r_max = 0.15 (from preset 'M': pack.r_max is not set) makes disks of radius 0.15, more "
+     "than half of pack.width = 0.2"),
+    ("[pack]\nn = 10\nr_max = 0.6\n", "pack.r_max = 0.6 makes disks"),
 ])
 def test_bad_scene_files(tmp_path, capsys, text, match):
     scene = tmp_path / "bad.toml"
@@ -60,9 +68,7 @@ def test_bad_scene_files(tmp_path, capsys, text, match):
     out = tmp_path / "out"
     assert cli.main(["run", str(scene), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert match.split(".*")[0] in err
-    if "must be <" not in match:
-        assert "bad.toml" in err
+    assert match in err and f"scene {scene}:" in err and len(err.strip().splitlines()) == 1
     assert not out.exists() or not any(out.iterdir())  # nothing half-written
 
 
@@ -106,7 +112,7 @@ def test_scene_with_every_stage(tmp_path):
     out = tmp_path / "out"
     assert cli.main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
     names = sorted(f.name for f in out.iterdir())
-    assert names == sorted(["packing.csv", "packing.npz", "summary.json", "measure.json",
+    assert names == sorted(["packing.csv", "packing.npz", "summary.json", "manifest.json", "measure.json",
                             "members.csv", "frame.json", "packing.png", "packing_size.png",
                             "gradation.png", "rose.png", "axial.png", "shear.png", "random.png"])
     s = json.loads((out / "summary.json").read_text())
@@ -118,8 +124,8 @@ def test_stages_not_asked_for_do_not_run(tmp_path):
     scene = tmp_path / "only.toml"
     scene.write_text("[pack]\nn = 30\nseed = 1\n[figures]\ndraw = []\n")
     assert cli.main(["run", str(scene), "--out", str(tmp_path / "o"), "--quiet"]) == 0
-    assert sorted(f.name for f in (tmp_path / "o").iterdir()) == ["packing.csv", "packing.npz",
-                                                                  "summary.json"]
+    assert sorted(f.name for f in (tmp_path / "o").iterdir()) == ["manifest.json", "packing.csv",
+                                                                  "packing.npz", "summary.json"]
 
 
 @pytest.mark.parametrize("text,match", [
@@ -161,9 +167,8 @@ def test_reproduce_rejects_bad_seeds(tmp_path, capsys):
 
 
 def test_examples_match_the_paper_table():
-    import tomllib
-
     from granpack import paper
+    from granpack.scene import tomllib  # tomllib, or tomli before Python 3.11
 
     for key, spec in paper.FIG9.items():
         data = tomllib.loads((EXAMPLES / f"fig9{key}.toml").read_text())["pack"]
@@ -176,3 +181,122 @@ def test_fig12_example_runs_every_stage(tmp_path):
     assert cli.main(["run", str(EXAMPLES / "fig12.toml"), "--out", str(tmp_path), "--quiet"]) == 0
     for name in ("members.csv", "frame.json", "measure.json", "axial.png", "shear.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_python_dash_m(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "granpack", "run", "--out", str(tmp_path), "--quiet"],
+                         capture_output=True, text=True, check=False)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "summary.json").exists()
+
+
+def test_set_overrides_scene_keys(tmp_path):
+    assert cli.main(["run", str(EXAMPLES / "fig9a.toml"), "--set", "pack.theta=0.3", "--set",
+                     "pack.n=50", "--set", "pack.gradation=G", "--set", "pack.r_max=0.05",
+                     "--out", str(tmp_path), "--quiet"]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["n"] == 50 and s["params"]["theta"] == 0.3 and s["params"]["gradation"] == "G"
+    assert "--set pack.theta=0.3" in s["source"]
+    assert cli.main(["run", "--set", "measure.bins=6", "--out", str(tmp_path / "d"), "--quiet"]) == 0
+    assert (tmp_path / "d" / "measure.json").exists()  # a new table turns its stage on
+
+
+@pytest.mark.parametrize("sets,match", [
+    (["pack.theta=40"], "pack.theta = 40 must be in [0, pi/2) radians"),
+    (["pack.n=many"], "key 'pack.n' must be int, got 'many'"),
+    (["pack.colour=1"], "unknown key 'pack.colour'"),
+    (["theta"], "expected section.key=VALUE"),
+    (["name.x=1"], "is not a table"),
+])
+def test_bad_set(tmp_path, capsys, sets, match):
+    argv = ["run", str(EXAMPLES / "fig9a.toml"), "--out", str(tmp_path / "o")]
+    for item in sets:
+        argv += ["--set", item]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert match in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_example_scene_has_every_key_and_runs(tmp_path, capsys):
+    from granpack import scene
+
+    assert cli.main(["scene", "--example"]) == 0
+    text = capsys.readouterr().out
+    data = scene.tomllib.loads(text)
+    tables = {"": scene._TOP, "pack": scene._PACK, "measure": scene._MEASURE,
+              "frame": scene._FRAME, "figures": scene._FIGURES, "export": scene._EXPORT}
+    for section, allowed in tables.items():
+        have = data if not section else data[section]
+        assert set(allowed) == set(have), (section, set(allowed) ^ set(have))
+    assert set(data["figures"]["draw"]) == set(scene.FIGURES)
+    assert set(data["frame"]["loads"]) <= set(scene.LOADS)
+    assert set(data["export"]["to"]) == set(scene.EXPORTS)
+    f = tmp_path / "example.toml"
+    f.write_text(text)
+    assert cli.main(["run", str(f), "--set", "pack.n=80", "--set", "figures.dpi=40",
+                     "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    assert text in readme  # the README documents the format with this very text
+
+
+@pytest.mark.parametrize("command", [["run"], ["reproduce", "--seeds", "2"], ["sweep", "SWEEP"]])
+def test_out_is_a_file_or_not_writable(tmp_path, capsys, command):
+    import os
+
+    command = [str(EXAMPLES / "sweep_friction.toml") if c == "SWEEP" else c for c in command]
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert cli.main(command + ["--out", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "is a file, not a folder" in err and len(err.strip().splitlines()) == 1
+    assert cli.main(command + ["--out", str(f / "sub")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
+    if os.geteuid() != 0:  # root may write anywhere
+        ro = tmp_path / "ro"
+        ro.mkdir(mode=0o500)
+        assert cli.main(command + ["--out", str(ro / "x")]) == 2
+        assert "is not writable" in capsys.readouterr().err
+
+
+def test_reused_output_folder(tmp_path, capsys):
+    full = tmp_path / "full.toml"
+    full.write_text(FULL_SCENE)
+    out = tmp_path / "out"
+    assert cli.main(["run", str(full), "--out", str(out), "--quiet"]) == 0
+    (out / "mine.txt").write_text("a user's file")
+    assert cli.main(["run", "--out", str(out)]) == 0  # the default scene: packing only
+    err = capsys.readouterr().err
+    names = sorted(f.name for f in out.iterdir())
+    assert names == ["manifest.json", "mine.txt", "packing.csv", "packing.npz", "packing.png",
+                     "summary.json"]  # the stale members.csv, rose.png, ... are gone
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert sorted(manifest["files"]) == ["packing.csv", "packing.npz", "packing.png", "summary.json"]
+    assert "members.csv" in manifest["removed_from_earlier_run"]
+    assert "1 file(s) this run did not write: mine.txt" in err
+
+
+def test_csv_files_read_with_pandas(tmp_path):
+    pd = pytest.importorskip("pandas")
+    scene = tmp_path / "s.toml"
+    scene.write_text("[pack]\nn = 80\ngradation = 'M'\ntheta = 0.4\nseed = 0\n"
+                     "[frame]\nG = 1e6\nnu = 0.3\nP = 0.01\n[figures]\ndraw = []\n")
+    assert cli.main(["run", str(scene), "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    import granpack
+
+    p = granpack.Packing.load(tmp_path / "o" / "packing.npz")
+    df = pd.read_csv(tmp_path / "o" / "packing.csv", comment="#")  # as the README shows
+    assert list(df.columns) == ["x", "y", "r", "stop", "support_0", "support_1"]
+    assert (df["x"].to_numpy() == p.centers[:, 0]).all() and (df["stop"] == p.stop).all()
+    m = pd.read_csv(tmp_path / "o" / "members.csv")
+    disk = m["j"] >= 0
+    np_ = __import__("numpy")
+    np_.testing.assert_array_equal(m[["x_i", "y_i"]].to_numpy(), p.centers[m["i"]])
+    np_.testing.assert_array_equal(m.loc[disk, ["x_j", "y_j"]].to_numpy(), p.centers[m.loc[disk, "j"]])
+    length = np_.hypot(m["x_j"] - m["x_i"], m["y_j"] - m["y_i"])
+    np_.testing.assert_allclose(length, m["length"], rtol=1e-12)
+    ang = np_.radians(m["angle_deg"])
+    np_.testing.assert_allclose(m["x_i"] + m["length"] * np_.cos(ang), m["x_j"], atol=1e-12)
+    floor = m["kind"] == "floor"
+    np_.testing.assert_allclose(m.loc[floor, "y_j"], 0.0, atol=1e-12)
+    np_.testing.assert_allclose(m.loc[floor, "angle_deg"], -90.0)

@@ -1,25 +1,51 @@
-"""The ``granpack`` command line.
+"""The ``granpack`` command line (also ``python -m granpack``).
 
-    granpack run [SCENE.toml] [--out DIR]
+    granpack run [SCENE.toml] [--set section.key=VALUE ...] [--out DIR]
     granpack sweep SWEEP.toml [--out DIR] [--workers N] [--scheduler ADDRESS]
     granpack reproduce [--seeds K] [--out DIR]
+    granpack export PACKING.npz --to lammps|vtk|xyz|yade OUT
+    granpack scene --example
 
 `run` runs a scene (default: the paper's Fig. 9(a)) and writes what its stages ask for into DIR
-(default ./granpack-out): packing.csv, packing.npz, summary.json and figures, and measure.json,
-members.csv, frame.json when the scene measures or analyses. `sweep` runs the Cartesian
-product of a sweep file's axes on Dask and writes results.csv/.parquet and summary.csv
-(granpack.sweep). `reproduce` reruns the paper's
-experiments and writes DIR/report.md (default ./granpack-reproduce). Every file is written to a
-temporary name and renamed, so an interrupted run leaves no half-written file.
+(default ./granpack-out): packing.csv, packing.npz, summary.json, manifest.json and figures,
+and measure.json, members.csv, frame.json, packing.data/.vtu/.xyz/.txt when the scene
+measures, analyses or exports. `--set` overrides a scene key (checked like the file).
+`sweep` runs the Cartesian product of a sweep file's axes on Dask and writes
+results.csv/.parquet and summary.csv (granpack.sweep). `reproduce` reruns the paper's
+experiments and writes DIR/report.md (default ./granpack-reproduce). `export` converts a saved
+packing for LAMMPS, ParaView, OVITO or YADE/LIGGGHTS/MercuryDPM (granpack.export). `scene
+--example` prints a scene with every key, commented. Every file is written to a temporary name
+and renamed, so an interrupted run leaves no half-written file.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
-from . import __version__, scene as scenes
-from .runner import run
+from . import __version__
+
+
+def check_out(path, what: str = "--out", is_file: bool = False) -> Path:
+    """An output folder (or, with ``is_file``, an output file) that can be written: a ValueError
+    in one line otherwise, before any work starts."""
+    path = Path(path)
+    folder = path.parent if is_file else path
+    if is_file and path.is_dir():
+        raise ValueError(f"{what} {str(path)!r} is a folder; give a file name")
+    if not is_file and path.exists() and not path.is_dir():
+        raise ValueError(f"{what} {str(path)!r} is a file, not a folder")
+    probe = folder
+    while not probe.exists():  # the nearest existing ancestor must let us create the rest
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise ValueError(f"{what} {str(path)!r}: {str(probe)!r} is a file, not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ValueError(f"{what} {str(path)!r}: {str(probe)!r} is not writable")
+    return path
 
 
 def _sweep(args) -> int:
@@ -46,15 +72,41 @@ def _sweep(args) -> int:
     return 0 if failed == 0 else 1
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(
+def _export(args) -> int:
+    from . import export
+    from .packing import Packing
+
+    out = check_out(args.out, "OUT", is_file=True)
+    p = Packing.load(args.packing)
+    options = {}
+    if args.types is not None and args.to in ("lammps", "xyz"):
+        t = args.types
+        options["types"] = int(t) if t.isdigit() else [float(v) for v in t.split(",")] if "," in t else t
+    export.write(p, out, args.to, **options)
+    if not args.quiet:
+        print(f"wrote {out} ({args.to}, {p.n} disks)")
+    return 0
+
+
+def _quiet_dask() -> None:
+    """After Ctrl-C, Dask's shutdown would log pages of tracebacks; the one line is ours."""
+    import logging
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
         prog="granpack", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Random packings of disks by sequential deposition (Hakuno & Hirao, 1973).",
         epilog=__doc__.split("\n\n", 1)[1])
-    parser.add_argument("--version", action="version", version=f"granpack {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    p.add_argument("--version", action="version", version=f"granpack {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
     p_run = sub.add_parser("run", help="build a scene's packing and write its files")
     p_run.add_argument("scene", nargs="?", help="scene TOML file (default: Fig. 9(a) of the paper)")
+    p_run.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                       help="override a scene key, e.g. --set pack.theta=0.3 (repeatable)")
     p_run.add_argument("--out", default="granpack-out", help="output folder (default: %(default)s)")
     p_run.add_argument("--quiet", action="store_true", help="print nothing on success")
     p_sw = sub.add_parser("sweep", help="run a parameter sweep on Dask")
@@ -66,8 +118,33 @@ def main(argv=None) -> int:
     p_rep.add_argument("--seeds", type=int, default=50, help="seeds per Table 1 entry (default: %(default)s)")
     p_rep.add_argument("--out", default="granpack-reproduce", help="output folder (default: %(default)s)")
     p_rep.add_argument("--quiet", action="store_true", help="print nothing on success")
-    args = parser.parse_args(argv)
+    p_ex = sub.add_parser("export", help="convert a saved packing for LAMMPS, ParaView, OVITO, YADE")
+    p_ex.add_argument("packing", help="a packing saved by granpack (.npz or .csv)")
+    p_ex.add_argument("--to", required=True, choices=["lammps", "vtk", "xyz", "yade"],
+                      help="lammps: data file (atom_style sphere); vtk: .vtu for ParaView; "
+                           "xyz: extended XYZ for OVITO; yade: 'x y z r' text (YADE, LIGGGHTS, MercuryDPM)")
+    p_ex.add_argument("--types", default=None,
+                      help="LAMMPS/XYZ atom types: size (default), stop, a number of size classes, "
+                           "or comma-separated diameter edges")
+    p_ex.add_argument("out", metavar="OUT", help="the file to write")
+    p_ex.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p_sc = sub.add_parser("scene", help="print an example scene with every key, commented")
+    p_sc.add_argument("--example", action="store_true", required=True,
+                      help="print the example scene (save it and edit it)")
+    return p
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
     try:
+        if args.command == "scene":
+            from .scene import EXAMPLE
+
+            print(EXAMPLE, end="")
+            return 0
+        if args.command == "export":
+            return _export(args)
+        check_out(args.out)
         if args.command == "sweep":
             return _sweep(args)
         if args.command == "reproduce":
@@ -77,12 +154,16 @@ def main(argv=None) -> int:
             if not args.quiet:
                 print(f"wrote {path}")
             return 0
-        sc = scenes.load(args.scene) if args.scene else scenes.default()
+        from . import scene as scenes
+        from .runner import run
+
+        sc = scenes.load(args.scene, args.set) if args.scene else scenes.default(args.set)
         run(sc, Path(args.out), quiet=args.quiet)
-    except ValueError as e:
+    except (ValueError, ImportError) as e:
         print(f"granpack: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        _quiet_dask()
         print("\ngranpack: interrupted; no partial files were left", file=sys.stderr)
         return 130
     return 0

@@ -13,7 +13,7 @@ STOP_COLORS = {"floor": "#4c72b0", "wall": "#dd8452", "perched": "#c44e52", "cra
 
 
 def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | None = None,
-                   width_in: float = 6.0):
+                   width_in: float = 6.0, window=None):
     """Disks to scale, coloured by stop reason (``color_by="stop"``) or by radius ("size")."""
     from matplotlib.lines import Line2D
 

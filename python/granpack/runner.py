@@ -1,6 +1,8 @@
-"""Runs a scene's stages in order -- deposit, measure, frame, figures -- and writes what each
-asks for into one folder. Every file is written to a temporary name and renamed, so Ctrl-C
-leaves complete files or none; summary.json is written last."""
+"""Runs a scene's stages in order -- deposit, measure, frame, figures, export -- and writes what
+each asks for into one folder. Every file is written to a temporary name and renamed, so Ctrl-C
+leaves complete files or none; summary.json is written last, then manifest.json: the files this
+run wrote. Files an earlier run listed in its manifest and this run did not write are removed
+(they would otherwise pass for this run's); other files already there are left, with a note."""
 from __future__ import annotations
 
 import csv
@@ -38,37 +40,116 @@ def _frame_loads(spec: dict, packing):
     return [table[name] for name in spec["loads"]]
 
 
+LARGE = 20_000  # from this many disks on, every stage shows progress
+
+
+class _Stages:
+    """One progress line for the stages after deposition (measure, frame, figures, export)."""
+
+    def __init__(self, scene: Scene, n: int, quiet: bool):
+        from ._progress import bar
+
+        total = (scene.measure is not None) + (scene.frame is not None) + len(scene.figures) + \
+            len((scene.export or {}).get("to", []))
+        self.bar = bar(total=total, desc=f"{scene.name}", unit="step",
+                       disable=quiet or n < LARGE)
+
+    def __call__(self, what: str):
+        self.bar.set_postfix_str(what, refresh=True)
+
+    def done(self):
+        self.bar.update()
+
+    def close(self):
+        self.bar.close()
+
+
+def _members_table(packing, result):
+    """members.csv columns: the ends' coordinates (a support member ends at its contact point)
+    and the member's angle from +x, in degrees."""
+    from .frame import _support_normal
+
+    a = packing.centers[result.i]
+    disk = result.j >= 0
+    b = np.where(disk[:, None], packing.centers[np.where(disk, result.j, 0)],
+                 a + packing.radii[result.i, None] * _support_normal(result.j))
+    angle = np.degrees(np.arctan2(b[:, 1] - a[:, 1], b[:, 0] - a[:, 0]))
+    return a, b, angle
+
+
 def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     """Run the scene's stages and write their files into ``out``; returns the summary."""
-    from tqdm.auto import tqdm
+    from ._progress import bar
 
     out = Path(out)
     timings = {}
+    written = []
     n = scene.pack["n"]
-    bar = tqdm(total=n, unit="disk", desc=f"{scene.name}: deposit", disable=None if n >= 100_000 else True,
-               file=sys.stderr, leave=False)
+    dep = bar(total=n, unit="disk", desc=f"{scene.name}: deposit", disable=quiet or n < 100_000)
     last = [0]
 
     def progress(k):
-        bar.update(k - last[0])
+        dep.update(k - last[0])
         last[0] = k
 
     t0 = time.perf_counter()
     try:
         packing = pack(**scene.pack, progress=progress)
     finally:
-        bar.close()
+        dep.close()
     timings["deposit"] = time.perf_counter() - t0
     summary = {"scene": scene.name, "title": scene.title, "source": scene.source,
                **packing.summary(), "run_time_s": timings["deposit"], "granpack": __version__}
     out.mkdir(parents=True, exist_ok=True)
+    previous = _previous_manifest(out)
+    stages = _Stages(scene, packing.n, quiet)
+    try:
+        _stages(scene, packing, out, summary, timings, written, stages)
+    finally:
+        stages.close()
+    summary["timings"] = timings
+    _write_json(out / "summary.json", summary)
+    written.append("summary.json")
+    _manifest(out, scene, written, previous, quiet)
+    if not quiet:
+        counts = ", ".join(f"{k} {v}" for k, v in summary["stop_counts"].items())
+        extra = f", e = {summary['measure']['e']:.3f}" if "measure" in summary else ""
+        print(f"{scene.name}: {packing.n} disks in {timings['deposit'] * 1e3:.1f} ms, height "
+              f"{packing.height:.4g} ({counts}){extra} -> {out}/")
+    return summary
+
+
+def _previous_manifest(out: Path) -> list:
+    try:
+        return list(json.loads((out / "manifest.json").read_text())["files"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+
+
+def _manifest(out: Path, scene: Scene, written: list, previous: list, quiet: bool) -> None:
+    stale = [f for f in previous if f not in written and (out / f).is_file()]
+    for f in stale:
+        (out / f).unlink()
+    _write_json(out / "manifest.json", {"granpack": __version__, "scene": scene.name,
+                                        "source": scene.source, "files": written,
+                                        "removed_from_earlier_run": stale})
+    others = sorted(f.name for f in out.iterdir() if f.is_file() and f.name not in written
+                    and f.name != "manifest.json" and not f.name.startswith("."))
+    if others and not quiet:
+        print(f"granpack: note: {out}/ also holds {len(others)} file(s) this run did not write: "
+              f"{', '.join(others[:5])}{' ...' if len(others) > 5 else ''}", file=sys.stderr)
+
+
+def _stages(scene, packing, out, summary, timings, written, stages):
     packing.save(out / "packing.csv")
     packing.save(out / "packing.npz")
+    written += ["packing.csv", "packing.npz"]
 
     fab = None
     if scene.measure is not None:
         from . import measure
 
+        stages("measure")
         t0 = time.perf_counter()
         window = scene.measure.get("window")
         c = packing.contacts()
@@ -85,6 +166,8 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
             rc = measure.random_check(packing.draws)
             detail["random_check"] = {k: rc[k] for k in ("chi2", "dof", "p_value", "n")}
         _write_json(out / "measure.json", detail)
+        written.append("measure.json")
+        stages.done()
         timings["measure"] = time.perf_counter() - t0
         summary["measure"] = {k: v for k, v in detail.items() if np.isscalar(v) or k == "repose"}
 
@@ -92,6 +175,7 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     if scene.frame is not None:
         from . import frame
 
+        stages("frame")
         t0 = time.perf_counter()
         spec = scene.frame
         result = frame.analyze(packing, G=spec["G"], nu=spec["nu"], P=spec["P"],
@@ -99,12 +183,17 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
                                supports=spec.get("supports", "fixed"),
                                model=spec.get("model", "frame"), ordering=spec.get("ordering", "auto"))
         kind = np.where(result.j >= 0, "disk", np.where(result.j == -1, "floor", "wall"))
+        a, b, angle = _members_table(packing, result)
         with atomic_path(out / "members.csv") as tmp, open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(["i", "j", "kind", "length", "K", "L_t", "N", "V", "M_i", "M_j"])
-            w.writerows(zip(result.i.tolist(), result.j.tolist(), kind.tolist(),
+            w.writerow(["i", "j", "kind", "x_i", "y_i", "x_j", "y_j", "angle_deg", "length", "K",
+                        "L_t", "N", "V", "M_i", "M_j"])
+            w.writerows(zip(result.i.tolist(), result.j.tolist(), kind.tolist(), a[:, 0].tolist(),
+                            a[:, 1].tolist(), b[:, 0].tolist(), b[:, 1].tolist(), angle.tolist(),
                             *(getattr(result, k).tolist() for k in ("length", "K", "L_t", "N", "V", "M_i", "M_j"))))
         _write_json(out / "frame.json", result.summary())
+        written += ["members.csv", "frame.json"]
+        stages.done()
         timings["frame"] = time.perf_counter() - t0
         summary["frame"] = result.summary()
 
@@ -112,11 +201,15 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
         from . import measure, plot
 
         t0 = time.perf_counter()
+        window = None
+        if scene.window:
+            window = (scene.measure or {}).get("window") or measure.default_window(packing)
         for name in scene.figures:
+            stages(f"figure {name}")
             if name == "packing":
-                fig = plot.packing_figure(packing, title=scene.title)
+                fig = plot.packing_figure(packing, title=scene.title, window=window)
             elif name == "size":
-                fig = plot.packing_figure(packing, color_by="size", title=scene.title)
+                fig = plot.packing_figure(packing, color_by="size", title=scene.title, window=window)
             elif name == "gradation":
                 g = scene.pack["gradation"]
                 fig = plot.gradation_figure(g, packing.params["r_max"], packing.radii)
@@ -126,13 +219,28 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
                 fig = plot.force_network_figure(packing, result, quantity="N" if name == "axial" else "V")
             else:  # random
                 fig = plot.random_figure(measure.random_check(packing.draws))
-            plot.save(fig, out / f"{'packing_size' if name == 'size' else name}.png", dpi=scene.dpi)
+            fname = f"{'packing_size' if name == 'size' else name}.png"
+            plot.save(fig, out / fname, dpi=scene.dpi)
+            written.append(fname)
+            stages.done()
         timings["figures"] = time.perf_counter() - t0
-    summary["timings"] = timings
-    _write_json(out / "summary.json", summary)
-    if not quiet:
-        counts = ", ".join(f"{k} {v}" for k, v in summary["stop_counts"].items())
-        extra = f", e = {summary['measure']['e']:.3f}" if "measure" in summary else ""
-        print(f"{scene.name}: {packing.n} disks in {timings['deposit'] * 1e3:.1f} ms, height "
-              f"{packing.height:.4g} ({counts}){extra} -> {out}/")
-    return summary
+
+    if scene.export:
+        from . import export
+        from .scene import EXPORTS
+
+        t0 = time.perf_counter()
+        for to in scene.export["to"]:
+            stages(f"export {to}")
+            if to == "lammps":
+                export.lammps(packing, out / EXPORTS[to], types=scene.export["types"],
+                              mass=scene.export["mass"])
+            elif to == "vtk":
+                export.vtk(packing, out / EXPORTS[to], frame=result)
+            elif to == "xyz":
+                export.xyz(packing, out / EXPORTS[to], types=scene.export["types"])
+            else:
+                export.text(packing, out / EXPORTS[to])
+            written.append(EXPORTS[to])
+            stages.done()
+        timings["export"] = time.perf_counter() - t0

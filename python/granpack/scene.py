@@ -1,6 +1,8 @@
 """A scene is one TOML file: the stages it wants and their parameters. Only the stages named
-run: [pack] (always), [measure], [frame] and [figures]. Scenes are checked key by key before
-anything runs: an unknown key or a wrong type is a ValueError naming the key and the file.
+run: [pack] (always), [measure], [frame], [figures] and [export]. Scenes are checked key by key
+before anything runs: an unknown key, a wrong type or a value out of range is a ValueError naming
+the file, the key, the value and its unit. ``EXAMPLE`` (``granpack scene --example``) is a scene
+with every key, commented; in short:
 
     name = "fig12"
     title = "Fig. 12: type M, theta 0.4, under vertical and horizontal loads"
@@ -27,6 +29,8 @@ anything runs: an unknown key or a wrong type is a ValueError naming the key and
     [figures]                   # PNG figures; without this table only packing.png is drawn
     draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random"
     dpi = 150
+    [export]                    # files for other codes (granpack.export)
+    to = ["lammps", "vtk"]      # also "xyz" (OVITO), "yade" (x y z r)
 """
 from __future__ import annotations
 
@@ -41,17 +45,47 @@ else:  # pragma: no cover
 
 from .gradation import Gradation, resolve
 
-_TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict, "figures": dict}
+EXPORTS = {"lammps": "packing.data", "vtk": "packing.vtu", "xyz": "packing.xyz", "yade": "packing.txt"}
+
+_TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict, "figures": dict,
+        "export": dict}
 _PACK = {"n": int, "gradation": (str, dict), "r_max": float, "width": float, "theta": float,
          "cohesion": float, "gs": float, "seed": int, "walls": bool, "drop_window": list}
 _MEASURE = {"window": list, "bins": int, "repose": bool}
 _FRAME = {"G": float, "nu": float, "P": float, "loads": (str, list), "vertical": float,
           "horizontal": float, "supports": str, "model": str, "ordering": str}
-_FIGURES = {"draw": list, "dpi": int}
+_FIGURES = {"draw": list, "dpi": int, "window": bool}
+_EXPORT = {"to": (str, list), "types": (str, int, list), "mass": str}
 FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random")
 LOADS = ("self-weight", "fig12", "surcharge", "side")
 _GRAD_TABLE = {"sizes": list, "fractions": list, "basis": str, "name": str, "r_max": float,
                "diameters": list, "ratio": list}
+
+# value ranges, with the text and unit an error states (SPEC section 1: lengths in one unit)
+_HALF_PI = 1.5707963267948966
+_RANGES = {
+    "pack.n": ("must be >= 0", lambda v: v >= 0, "disks"),
+    "pack.r_max": ("must be > 0", lambda v: v > 0, "length units"),
+    "pack.width": ("must be > 0", lambda v: v > 0, "length units"),
+    "pack.theta": ("must be in [0, pi/2)", lambda v: 0 <= v < _HALF_PI, "radians"),
+    "pack.cohesion": ("must be >= 0", lambda v: v >= 0, "force per contact, in disk-weight units"),
+    "pack.gs": ("must be > 0", lambda v: v > 0, "specific gravity"),
+    "measure.bins": ("must be >= 2", lambda v: v >= 2, "orientation bins over 180 degrees"),
+    "frame.G": ("must be > 0", lambda v: v > 0, "shear modulus, force per length"),
+    "frame.nu": ("must be in (-1, 0.5]", lambda v: -1 < v <= 0.5, "Poisson's ratio"),
+    "frame.P": ("must be > 0", lambda v: v > 0, "assumed contact force"),
+    "frame.vertical": ("must be finite", lambda v: abs(v) < float("inf"), "total force"),
+    "frame.horizontal": ("must be finite", lambda v: abs(v) < float("inf"), "total force"),
+    "figures.dpi": ("must be in [20, 1200]", lambda v: 20 <= v <= 1200, "dots per inch"),
+}
+
+
+def _ranges(table: dict, section: str, source: str) -> None:
+    for key, value in table.items():
+        spec = _RANGES.get(f"{section}.{key}")
+        if spec is not None and not spec[1](value):
+            raise ValueError(f"scene {source}: {section}.{key} = {value!r} {spec[0]} {spec[2]}")
+
 
 DEFAULT = {"name": "fig9a", "title": "Fig. 9(a): 100 disks of type S, theta 0, C 0",
            "pack": {"n": 100, "gradation": "S", "r_max": 0.04, "theta": 0.0, "cohesion": 0.0,
@@ -68,6 +102,8 @@ class Scene:
     frame: dict | None = None
     figures: list = field(default_factory=lambda: ["packing"])
     dpi: int = 150
+    window: bool = False          # draw the measuring window on packing figures
+    export: dict | None = None    # {"to": [...], "types": ..., "mass": ...}
 
 
 def _check(table: dict, allowed: dict, where: str, source: str) -> None:
@@ -90,6 +126,13 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     _check(pack, _PACK, "pack.", source)
     if "n" not in pack:
         raise ValueError(f"scene {source}: missing key 'pack.n'")
+    _ranges(pack, "pack", source)
+    if "drop_window" in pack:
+        dw = pack["drop_window"]
+        if not (len(dw) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in dw)
+                and dw[0] <= dw[1]):
+            raise ValueError(f"scene {source}: pack.drop_window = {dw!r} must be 2 numbers "
+                             "[lo, hi] with lo <= hi, length units")
     g = pack.get("gradation", "S")
     if isinstance(g, dict):
         _check(g, _GRAD_TABLE, "pack.gradation.", source)
@@ -108,10 +151,12 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
         except ValueError as e:
             raise ValueError(f"scene {source}: pack.gradation: {e}") from None
     pack["gradation"] = g
+    _fits(pack, g, source)
     measure = None
     if "measure" in data:
         measure = dict(data["measure"])
         _check(measure, _MEASURE, "measure.", source)
+        _ranges(measure, "measure", source)
         if "window" in measure and (len(measure["window"]) != 4 or not all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in measure["window"])):
             raise ValueError(f"scene {source}: key 'measure.window' must be 4 numbers "
@@ -120,6 +165,7 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     if "frame" in data:
         frame = dict(data["frame"])
         _check(frame, _FRAME, "frame.", source)
+        _ranges(frame, "frame", source)
         for key in ("G", "nu", "P"):
             if key not in frame:
                 raise ValueError(f"scene {source}: missing key 'frame.{key}'")
@@ -137,6 +183,7 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     figures, dpi = ["packing"], 150
     if "figures" in data:
         _check(data["figures"], _FIGURES, "figures.", source)
+        _ranges(data["figures"], "figures", source)
         figures = list(data["figures"].get("draw", []))
         dpi = data["figures"].get("dpi", 150)
         for item in figures:
@@ -146,11 +193,49 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             if item in ("axial", "shear") and frame is None:
                 raise ValueError(f"scene {source}: key 'figures.draw' asks for {item!r}, which "
                                  "needs a [frame] table")
-        if not (isinstance(dpi, int) and 20 <= dpi <= 1200):
-            raise ValueError(f"scene {source}: key 'figures.dpi' must be in [20, 1200], got {dpi!r}")
+    export = _export(data["export"], source) if "export" in data else None
     name = data.get("name", Path(source).stem if source[:1] != "<" else "scene")
     return Scene(name=name, title=data.get("title", name), pack=pack, source=source,
-                 measure=measure, frame=frame, figures=figures, dpi=dpi)
+                 measure=measure, frame=frame, figures=figures, dpi=dpi,
+                 window=data.get("figures", {}).get("window", False), export=export)
+
+
+def _fits(pack: dict, g: Gradation, source: str) -> None:
+    """The largest disk must fit in the box; say where r_max came from when it is the preset's."""
+    if not pack.get("walls", True):
+        return
+    width = pack.get("width", 1.0)
+    r_max = pack.get("r_max", g.r_max)
+    if r_max is None:
+        raise ValueError(f"scene {source}: pack.r_max must be given for gradation {g.name!r} "
+                         "(it has no r_max of its own)")
+    biggest = float(r_max * g.quantile(1.0))
+    if 2 * biggest > width:
+        origin = "" if "r_max" in pack else f" (from preset {g.name!r}: pack.r_max is not set)"
+        raise ValueError(f"scene {source}: pack.r_max = {r_max!r}{origin} makes disks of radius "
+                         f"{biggest!r}, more than half of pack.width = {width!r} length units")
+
+
+def _export(table: dict, source: str) -> dict:
+    _check(table, _EXPORT, "export.", source)
+    to = table.get("to", [])
+    to = [to] if isinstance(to, str) else list(to)
+    for item in to:
+        if item not in EXPORTS:
+            raise ValueError(f"scene {source}: key 'export.to' has {item!r}; allowed: "
+                             f"{', '.join(EXPORTS)}")
+    types = table.get("types", "size")
+    ok = (types in ("size", "stop") if isinstance(types, str) else
+          types >= 1 if isinstance(types, int) else
+          len(types) >= 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in types)
+          and all(a < b for a, b in zip(types, types[1:])))
+    if not ok:
+        raise ValueError(f"scene {source}: export.types = {types!r} must be 'size', 'stop', a "
+                         "number of size classes >= 1 or increasing diameter edges (length units)")
+    mass = table.get("mass", "disk")
+    if mass not in ("disk", "sphere"):
+        raise ValueError(f"scene {source}: export.mass = {mass!r} must be 'disk' or 'sphere'")
+    return {"to": to, "types": types, "mass": mass}
 
 
 def read_toml(path, what: str = "scene") -> dict:
@@ -165,9 +250,94 @@ def read_toml(path, what: str = "scene") -> dict:
         raise ValueError(f"{what} {path}: not valid TOML: {e}") from None
 
 
-def load(path) -> Scene:
-    return from_dict(read_toml(path, "scene"), str(path))
+def override(data: dict, sets, source: str = "<dict>") -> dict:
+    """``data`` with ``--set`` overrides applied: each "section.key=VALUE" (VALUE in TOML syntax;
+    a bare word is a string, so pack.gradation=M works). Checked like the file afterwards."""
+    import copy
+
+    data = copy.deepcopy(data)
+    for item in sets or ():
+        path, eq, text = str(item).partition("=")
+        keys = path.strip().split(".")
+        if not eq or not all(keys) or not text.strip():
+            raise ValueError(f"--set {item!r}: expected section.key=VALUE, e.g. pack.theta=0.3")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text.strip()
+        node = data
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"--set {item!r}: {k!r} in scene {source} is not a table")
+        node[keys[-1]] = value
+    return data
 
 
-def default() -> Scene:
-    return from_dict(DEFAULT, "<built-in default: Fig. 9(a)>")
+def load(path, sets=()) -> Scene:
+    """A scene file, with optional ``--set`` overrides (see ``override``)."""
+    source = str(path)
+    data = read_toml(path, "scene")
+    if sets:
+        data = override(data, sets, source)
+        source = f"{source} (with --set {' '.join(sets)})"
+    return from_dict(data, source)
+
+
+def default(sets=()) -> Scene:
+    source = "<built-in default: Fig. 9(a)>"
+    if sets:
+        return from_dict(override(DEFAULT, sets, source), f"{source} (with --set {' '.join(sets)})")
+    return from_dict(DEFAULT, source)
+
+
+EXAMPLE = """\
+# A granpack scene with every key (granpack scene --example). Only [pack] is required; each
+# further table turns on a stage. Lengths are in one unit of your choice (the box is
+# pack.width wide, floor at y = 0); angles in radians; forces in units of disk weight
+# (a disk of radius r weighs Gs pi r^2). Run it: granpack run THIS.toml --out DIR
+name = "example"               # used in messages; default: the file name
+title = "An example scene"     # figure titles
+
+[pack]                         # the packing (granpack.pack)
+n = 500                        # number of disks, >= 0
+gradation = "M"                # preset "S", "M" or "G"; or a table, e.g.
+                               #   {sizes = [0, 0.5, 1], fractions = [0, 0.4, 1], basis = "mass"}
+                               #   {diameters = [0.04, 0.08, 0.16], ratio = [40, 40, 20]}
+r_max = 0.05                   # largest radius (length); default: the preset's (S 0.04, M 0.15, G 0.08)
+width = 1.0                    # box width (length), > 0
+theta = 0.4                    # inter-particle friction angle (radians), in [0, pi/2)
+cohesion = 0.0                 # cohesion C per contact (force), >= 0
+gs = 1.0                       # specific gravity Gs, > 0
+seed = 0                       # random seed: the same seed gives the same packing, bit for bit
+walls = true                   # false: an open floor (for heaps)
+drop_window = [0.0, 1.0]       # drop abscissae range [lo, hi] (length); default: the whole box
+
+[measure]                      # measure.json: void ratio, coordination, fabric, surface
+window = [0.0, 1.0, 0.0, 0.5]  # [x0, x1, y0, y1] (length); default: full width x
+                               #   [0, median surface height - 4 r_max]
+bins = 18                      # contact-orientation bins over 180 degrees, >= 2
+repose = false                 # fit the angle of repose (for heaps)
+
+[frame]                        # members.csv, frame.json: the contact network as a beam frame
+G = 1e6                        # shear modulus (force per length), > 0
+nu = 0.3                       # Poisson's ratio, in (-1, 0.5]
+P = 0.01                       # assumed contact force for the Hertz-Mindlin stiffness, > 0
+loads = ["self-weight", "fig12"]  # any of "self-weight", "fig12", "surcharge", "side"
+vertical = 1.0                 # fig12: total top surcharge; surcharge: q = vertical / width
+horizontal = 0.5               # fig12 and side: total push on the upper third of the right side
+supports = "fixed"             # or "slide": walls carry only normal force
+model = "frame"                # or "truss": axial members only
+ordering = "auto"              # "auto", "disk-amd", "nd", "amd" or "natural"
+
+[figures]                      # PNG figures; without this table only packing.png is drawn
+draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random"]
+dpi = 150                      # resolution, in [20, 1200]
+window = true                  # draw the measuring window on packing figures
+
+[export]                       # files for other codes (granpack.export)
+to = ["lammps", "vtk", "xyz", "yade"]  # packing.data, packing.vtu, packing.xyz, packing.txt
+types = "size"                 # LAMMPS atom types: "size" (one per diameter), "stop", a number
+                               #   of size classes, or a list of diameter edges
+mass = "disk"                  # LAMMPS mass: "disk" (Gs pi r^2) or "sphere" (Gs 4/3 pi r^3)
+"""

@@ -1,0 +1,305 @@
+"""Packings out to the codes people run next: a LAMMPS data file, VTK for ParaView, plain text for
+YADE / LIGGGHTS / MercuryDPM, extended XYZ for OVITO. Every writer takes a Packing and a path and
+writes the file complete or not at all; where the format allows, a reader gives the arrays back.
+
+- ``lammps(p, path, types="size")``: a 2-D ``atom_style sphere`` data file (``id type diameter
+  density x y z``, z = 0). Box: [0, width] with walls, else the drop range widened to hold every
+  disk; y from the floor (0) to the packed height. ``types``: "size" (one atom type per distinct
+  diameter), "stop" (one per stop reason), an int k (k size classes of equal width in diameter)
+  or a list of diameter edges. The density column makes each atom's mass granpack's
+  Gs pi r^2 per unit thickness (``mass="disk"``; LAMMPS computes 4/3 pi r^3 density even in
+  2-D) or a sphere's (``mass="sphere"``: density = Gs). Read it with ``dimension 2``, ``atom_style sphere``,
+  ``boundary f f p``, ``read_data FILE``.
+- ``vtk(p, path, frame=None, forces=None, pairs=None)``: a VTK XML UnstructuredGrid (.vtu, via
+  meshio, which writes no PolyData; ParaView shows both alike) with the disks as vertices
+  (point data: radius, stop code, supports, disk id) and the contacts as lines; each floor/wall
+  contact ends on an extra point at the contact point (``is_disk`` = 0). Line data: N, V, M_i,
+  M_j of a FrameResult (``frame=``), or any per-contact arrays (``forces=``: a mapping or an
+  object whose attributes are arrays, with the contact pairs in ``i``/``j`` or given as
+  ``pairs=(i, j)``); without either, the packing's contacts and their kind.
+- ``text(p, path)``: ``x y z r``, one disk per line, ``#`` comments first -- YADE's
+  ``ymport.text``, LIGGGHTS and MercuryDPM read this (z = 0).
+- ``xyz(p, path)``: extended XYZ (OVITO, ASE): id, species (the atom type), pos, radius, stop.
+"""
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .packing import STOP_REASONS, Packing, _jsonable, atomic_path
+
+FORMATS = {"lammps": ".data", "vtk": ".vtu", "xyz": ".xyz", "yade": ".txt"}
+
+
+def _need(module: str, extra: str):
+    try:
+        return __import__(module)
+    except ImportError:
+        raise ImportError(f"{module} is needed for this; install it with: "
+                          f"pip install 'granpack[{extra}]'") from None
+
+
+def _check_packing(p) -> Packing:
+    if not isinstance(p, Packing):
+        raise ValueError(f"packing must be a granpack.Packing, got {type(p).__name__}")
+    return p
+
+
+def box(p: Packing) -> tuple:
+    """(xlo, xhi, ylo, yhi): the walls, or the drop range widened to hold every disk; the floor
+    to the packed height."""
+    if p.walls:
+        xlo, xhi = 0.0, p.width
+    else:
+        dw = p.params.get("drop_window") or (0.0, p.width)
+        xlo, xhi = float(dw[0]), float(dw[1])
+        if p.n:
+            xlo = min(xlo, float((p.centers[:, 0] - p.radii).min()))
+            xhi = max(xhi, float((p.centers[:, 0] + p.radii).max()))
+    return xlo, xhi, 0.0, max(p.height, 1e-12 * (xhi - xlo))
+
+
+def atom_types(p: Packing, types="size"):
+    """(type per disk, 1-based; one label per type) for the given rule (see the module doc)."""
+    d = 2 * p.radii
+    if isinstance(types, str) and types == "size":
+        values, t = np.unique(d, return_inverse=True)
+        return t.astype(np.int64) + 1, [f"d={float(v)!r}" for v in values]
+    if isinstance(types, str) and types == "stop":
+        return p.stop_code.astype(np.int64) + 1, list(STOP_REASONS)
+    if isinstance(types, (int, np.integer)) and not isinstance(types, bool):
+        if types < 1:
+            raise ValueError(f"types must be >= 1 size classes, got {types!r}")
+        lo, hi = (float(d.min()), float(d.max())) if p.n else (0.0, 1.0)
+        edges = np.linspace(lo, hi, int(types) + 1)
+    elif isinstance(types, (list, tuple, np.ndarray)) and not isinstance(types, str):
+        edges = np.asarray(types, dtype=np.float64)
+        if edges.ndim != 1 or edges.size < 2 or not np.all(np.diff(edges) > 0) or not np.all(np.isfinite(edges)):
+            raise ValueError(f"types as diameter edges must be an increasing list of >= 2 finite "
+                             f"numbers, got {types!r}")
+        if p.n and (d.min() < edges[0] or d.max() > edges[-1]):
+            raise ValueError(f"types: diameter edges [{edges[0]!r}, {edges[-1]!r}] do not hold "
+                             f"every disk (diameters {float(d.min())!r} to {float(d.max())!r})")
+    else:
+        raise ValueError(f"types must be 'size', 'stop', a number of size classes or a list of "
+                         f"diameter edges, got {types!r}")
+    t = np.clip(np.searchsorted(edges, d, side="right"), 1, edges.size - 1)
+    return t.astype(np.int64), [f"d in [{a:.6g}, {b:.6g}]" for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _header(p: Packing) -> str:
+    from . import __version__
+
+    return f"granpack {__version__} packing of {p.n} disks; params = {json.dumps(_jsonable(p.params))}"
+
+
+# -- LAMMPS ------------------------------------------------------------------------------------
+def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
+    """Write a 2-D LAMMPS data file, ``atom_style sphere`` (see the module docstring).
+
+    LAMMPS sets each atom's mass to 4/3 pi r^3 density, in 2-D too. ``mass="disk"`` (default)
+    writes density = 3 Gs / (4 r), so that the mass is granpack's Gs pi r^2 per unit thickness;
+    ``mass="sphere"`` writes density = Gs (the mass of a sphere of that radius)."""
+    p = _check_packing(p)
+    t, labels = atom_types(p, types)
+    if mass == "disk":
+        rho = (0.75 * p.gs / p.radii).tolist()
+    elif mass == "sphere":
+        rho = [p.gs] * p.n
+    else:
+        raise ValueError(f"mass must be 'disk' or 'sphere', got {mass!r}")
+    xlo, xhi, ylo, yhi = box(p)
+    half = float(p.radii.max()) if p.n else 0.5
+    path = Path(path)
+    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+        fh.write(f"# {_header(p)}\n\n{p.n} atoms\n{len(labels)} atom types\n\n"
+                 f"{xlo!r} {xhi!r} xlo xhi\n{ylo!r} {yhi!r} ylo yhi\n{-half!r} {half!r} zlo zhi\n\n")
+        fh.write("# atom types: " + "; ".join(f"{k + 1} {s}" for k, s in enumerate(labels)) + "\n\n")
+        fh.write("Atoms # sphere\n\n")
+        rows = zip(range(1, p.n + 1), t.tolist(), (2 * p.radii).tolist(), rho,
+                   p.centers[:, 0].tolist(), p.centers[:, 1].tolist())
+        fh.writelines(f"{k} {ty} {dd!r} {rh!r} {x!r} {y!r} 0.0\n" for k, ty, dd, rh, x, y in rows)
+    return path
+
+
+def read_lammps(path) -> dict:
+    """A data file written by ``lammps`` (or any ``atom_style sphere`` file without other
+    sections): ids, types, diameter, density, positions (N, 3), box {xlo..zhi}, n_types."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"path {str(path)!r} is not a file")
+    lines = [ln.split("#", 1)[0].strip() for ln in path.read_text().splitlines()]
+    out = {"box": {}}
+    k = 1
+    n = None
+    while k < len(lines):
+        ln = lines[k]
+        k += 1
+        if not ln:
+            continue
+        if ln.endswith(" atoms"):
+            n = int(ln.split()[0])
+        elif ln.endswith("atom types"):
+            out["n_types"] = int(ln.split()[0])
+        elif re.search(r"[xyz]lo [xyz]hi$", ln):
+            lo, hi, name, _ = ln.split()
+            out["box"][name] = float(lo)
+            out["box"][name[0] + "hi"] = float(hi)
+        elif ln == "Atoms":
+            break
+    if n is None:
+        raise ValueError(f"{path}: no 'atoms' count in the header")
+    rows = [ln.split() for ln in lines[k:] if ln][:n]
+    a = np.array(rows, dtype=np.float64).reshape(-1, 7) if rows else np.zeros((0, 7))
+    if a.shape[0] != n:
+        raise ValueError(f"{path}: header says {n} atoms, the Atoms section has {a.shape[0]}")
+    out.update(ids=a[:, 0].astype(np.int64), types=a[:, 1].astype(np.int64), diameter=a[:, 2],
+               density=a[:, 3], positions=a[:, 4:7])
+    return out
+
+
+# -- plain text (YADE / LIGGGHTS / MercuryDPM) and extended XYZ (OVITO) -------------------------
+def text(p: Packing, path) -> Path:
+    """``x y z r`` per disk (z = 0), after ``#`` comment lines (YADE's ``ymport.text``)."""
+    p = _check_packing(p)
+    path = Path(path)
+    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+        fh.write(f"# {_header(p)}\n# x y z r\n")
+        fh.writelines(f"{x!r} {y!r} 0.0 {r!r}\n" for x, y, r in
+                      zip(p.centers[:, 0].tolist(), p.centers[:, 1].tolist(), p.radii.tolist()))
+    return path
+
+
+def read_text(path) -> np.ndarray:
+    """(N, 4) array of x, y, z, r."""
+    with open(path) as fh:
+        rows = [ln.split() for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    return np.array(rows, dtype=np.float64).reshape(-1, 4)
+
+
+def xyz(p: Packing, path, *, types="size") -> Path:
+    """Extended XYZ: a count line, a comment line with Lattice (the box) and Properties, then
+    ``id species x y z radius stop`` per disk."""
+    p = _check_packing(p)
+    t, _ = atom_types(p, types)
+    xlo, xhi, ylo, yhi = box(p)
+    path = Path(path)
+    props = "Properties=id:I:1:species:S:1:pos:R:3:radius:R:1:stop:S:1"
+    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+        fh.write(f'{p.n}\nLattice="{xhi - xlo!r} 0.0 0.0 0.0 {yhi - ylo!r} 0.0 0.0 0.0 1.0" '
+                 f'Origin="{xlo!r} {ylo!r} -0.5" {props} pbc="F F F" '
+                 f'comment="{_header(p).replace(chr(34), chr(39))}"\n')
+        rows = zip(range(1, p.n + 1), t.tolist(), p.centers[:, 0].tolist(),
+                   p.centers[:, 1].tolist(), p.radii.tolist(), p.stop.tolist())
+        fh.writelines(f"{k} T{ty} {x!r} {y!r} 0.0 {r!r} {s}\n" for k, ty, x, y, r, s in rows)
+    return path
+
+
+def read_xyz(path) -> dict:
+    """The columns of an extended XYZ frame by their Properties names, and the Lattice."""
+    with open(path) as fh:
+        n = int(fh.readline())
+        info = fh.readline()
+        rows = [fh.readline().split() for _ in range(n)]
+    spec = re.search(r"Properties=(\S+)", info).group(1).split(":")
+    lattice = np.array(re.search(r'Lattice="([^"]+)"', info).group(1).split(), float).reshape(3, 3)
+    out, col = {"lattice": lattice}, 0
+    for name, kind, width in zip(spec[::3], spec[1::3], spec[2::3]):
+        w = int(width)
+        cols = [r[col:col + w] for r in rows]
+        dtype = {"I": np.int64, "R": np.float64, "S": str}[kind]
+        a = np.array(cols, dtype=dtype).reshape(n, w)
+        out[name] = a[:, 0] if w == 1 else a
+        col += w
+    return out
+
+
+# -- VTK (ParaView) ------------------------------------------------------------------------------
+def _contact_arrays(forces, pairs):
+    """(i, j, {name: per-contact array}) from a FrameResult-like object or a mapping."""
+    if isinstance(forces, dict):
+        items = dict(forces)
+    else:
+        items = {k: v for k, v in vars(forces).items() if not k.startswith("_")}
+    if pairs is not None:
+        i, j = (np.asarray(a) for a in (pairs if not hasattr(pairs, "i") else (pairs.i, pairs.j)))
+    elif "i" in items and "j" in items:
+        i, j = np.asarray(items["i"]), np.asarray(items["j"])
+    else:
+        raise ValueError("forces: give the contact pairs, as arrays 'i' and 'j' in it or as pairs=(i, j)")
+    i, j = i.astype(np.int64).ravel(), j.astype(np.int64).ravel()
+    if i.shape != j.shape:
+        raise ValueError(f"contact pairs i and j differ in length: {i.size} and {j.size}")
+    data = {}
+    for name, v in items.items():
+        if name in ("i", "j") or isinstance(v, (str, bytes)):
+            continue
+        a = np.asarray(v) if isinstance(v, (np.ndarray, list, tuple)) else None
+        if a is not None and a.ndim in (1, 2) and a.shape[0] == i.size and a.dtype.kind in "fiub":
+            data[name] = a.astype(np.float64)
+    return i, j, data
+
+
+def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
+    """Write a .vtu for ParaView (see the module docstring)."""
+    meshio = _need("meshio", "export")
+    p = _check_packing(p)
+    if frame is not None and forces is not None:
+        raise ValueError("give frame= or forces=, not both")
+    if frame is not None:
+        i, j = frame.i, frame.j
+        data = {k: np.asarray(getattr(frame, k), np.float64) for k in ("N", "V", "M_i", "M_j", "K", "L_t")}
+    elif forces is not None:
+        i, j, data = _contact_arrays(forces, pairs)
+    else:
+        c = p.contacts()
+        i, j = c.i, c.j
+        data = {"gap": c.gap}
+    i, j = np.asarray(i, np.int64), np.asarray(j, np.int64)
+    if i.size and (i.min() < 0 or i.max() >= p.n or j.max() >= p.n):
+        raise ValueError(f"contact pairs name disks outside 0..{p.n - 1}")
+    sup = np.flatnonzero(j < 0)
+    normal = np.zeros((sup.size, 2))
+    normal[j[sup] == -1] = (0.0, -1.0)
+    normal[j[sup] == -2] = (-1.0, 0.0)
+    normal[j[sup] == -3] = (1.0, 0.0)
+    if np.any(j[sup] < -3):
+        raise ValueError("contact pairs: j must be a disk or -1 (floor), -2, -3 (walls)")
+    extra = p.centers[i[sup]] + p.radii[i[sup], None] * normal
+    pts2 = np.vstack([p.centers, extra])
+    points = np.column_stack([pts2, np.zeros(len(pts2))])
+    end = j.copy()
+    end[sup] = p.n + np.arange(sup.size)
+    m = p.n + sup.size
+    pad = lambda a, fill: np.concatenate([a, np.full(sup.size, fill, a.dtype)])  # noqa: E731
+    point_data = {"radius": pad(p.radii, 0.0), "stop": pad(p.stop_code.astype(np.int64), -1),
+                  "support_0": pad(p.supports[:, 0], -4), "support_1": pad(p.supports[:, 1], -4),
+                  "disk_id": np.concatenate([np.arange(p.n), i[sup]]).astype(np.int64),
+                  "is_disk": np.r_[np.ones(p.n, np.int64), np.zeros(sup.size, np.int64)]}
+    cells = [("vertex", np.arange(m, dtype=np.int64).reshape(-1, 1)),
+             ("line", np.column_stack([i, end]).astype(np.int64))]
+    cell_data = {"contact_j": [np.full(m, -5, np.int64), j]}
+    for name, a in data.items():
+        cell_data[name] = [np.full((m,) + a.shape[1:], np.nan), a]
+    path = Path(path)
+    if path.suffix != ".vtu":
+        raise ValueError(f"path must end in .vtu (VTK XML UnstructuredGrid), got {str(path)!r}")
+    mesh = meshio.Mesh(points, cells, point_data=point_data, cell_data=cell_data)
+    with atomic_path(path) as tmp:
+        meshio.write(tmp, mesh, file_format="vtu")
+    return path
+
+
+def write(p: Packing, path, to: str, **options) -> Path:
+    """Write in the named format: "lammps", "vtk", "xyz" or "yade" (plain text)."""
+    writers = {"lammps": lammps, "vtk": vtk, "xyz": xyz, "yade": text}
+    if to not in writers:
+        raise ValueError(f"to must be one of {', '.join(writers)}, got {to!r}")
+    return writers[to](p, path, **options)
+
+
+__all__ = ["lammps", "read_lammps", "vtk", "text", "read_text", "xyz", "read_xyz", "write", "box",
+           "atom_types", "FORMATS"]
