@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+import granpack
 from granpack import cli
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -155,6 +156,10 @@ def test_reproduce_end_to_end(tmp_path):
         assert section in report
     for row in ("0/100/0", "40/40/20", "20/30/50", "10/20/70"):
         assert f"| {row} |" in report
+    assert "**Verdict (Figs. 13-14):** " in report and "**Warning.** Only 2 seeds" in report
+    params = json.loads((out / "reproduce.json").read_text())
+    assert params["seeds"] == 2 and params["granpack"] == granpack.__version__
+    assert f"granpack {granpack.__version__}" in report
     figs = sorted(f.name for f in (out / "figures").iterdir())
     assert figs == sorted([f"fig9{k}.png" for k in "abcdefg"] + ["heap.png", "fig13.png",
                                                                    "fig14.png", "fig7.png"])

@@ -73,12 +73,17 @@ def test_resume_skips_finished_tasks(local_client, tmp_path):
 
 
 def test_a_failing_task_is_recorded_and_the_others_run(local_client, tmp_path):
-    spec = dict(SPEC, axes={"pack.r_max": [0.03, 0.6]}, seeds=2)  # 0.6 is over half the width
+    # a window too narrow for a disk of radius 0.03 fails when the task draws its disks (the
+    # scene checks can only see its shape)
+    spec = dict(SPEC, axes={"pack.drop_window": [[0.0, 1.0], [0.0, 0.01]]}, seeds=2)
     df = sweep.run(spec, local_client, out=tmp_path, progress=False)
-    bad = df[df["pack.r_max"] == 0.6]
-    assert len(bad) == 2 and bad["error"].str.contains("r_max = 0.6 is more than half the width").all()
-    assert (df[df["pack.r_max"] == 0.03]["error"] == "").all()
+    bad = df[df["pack.drop_window"] == "[0.0, 0.01]"]
+    assert len(bad) == 2 and bad["error"].str.contains("leaves no room inside the box").all()
+    assert (df[df["pack.drop_window"] == "[0.0, 1.0]"]["error"] == "").all()
     assert (tmp_path / "results.csv").exists()
+    # an r_max over half the width is caught when the sweep is read, before any task runs
+    with pytest.raises(ValueError, match="pack.r_max = 0.6 makes disks of radius 0.6, more than half"):
+        sweep.from_dict(dict(SPEC, axes={"pack.r_max": [0.03, 0.6]}))
 
 
 def free_port():

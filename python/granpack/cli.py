@@ -88,14 +88,6 @@ def _export(args) -> int:
     return 0
 
 
-def _quiet_dask() -> None:
-    """After Ctrl-C, Dask's shutdown would log pages of tracebacks; the one line is ours."""
-    import logging
-
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
-
-
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="granpack", formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -163,7 +155,9 @@ def main(argv=None) -> int:
         print(f"granpack: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        _quiet_dask()
+        from ._dask import quiet_logs
+
+        quiet_logs()
         print("\ngranpack: interrupted; no partial files were left", file=sys.stderr)
         return 130
     return 0

@@ -33,6 +33,10 @@ class Contacts:
     def __len__(self) -> int:
         return int(self.i.size)
 
+    def __repr__(self) -> str:
+        kinds, counts = np.unique(self.kind, return_counts=True)
+        return f"Contacts({len(self)}: {', '.join(f'{c} {k}' for k, c in zip(kinds, counts))})"
+
     def per_disk(self, n: int) -> np.ndarray:
         """Number of contacts of each of n disks (boundaries included)."""
         return np.bincount(self.i, minlength=n) + np.bincount(self.j[self.j >= 0], minlength=n)

@@ -79,6 +79,12 @@ class FrameResult:
     def n_members(self) -> int:
         return int(self.i.size)
 
+    def __repr__(self) -> str:
+        return (f"FrameResult({self.model}, {self.u.shape[0]} disks, {self.n_members} members, "
+                f"max compression {-self.N.min(initial=0):.4g}, max tension {self.N.max(initial=0):.4g}, "
+                f"max |u| {np.nanmax(np.abs(self.u[:, :2]), initial=0):.3g}, "
+                f"backward error {self.backward_error:.1e}, equilibrium error {self.equilibrium_error:.1e})")
+
     def summary(self) -> dict:
         return {"model": self.model, "members": self.n_members, "residual": self.residual,
                 "backward_error": self.backward_error, "equilibrium_error": self.equilibrium_error,
@@ -226,8 +232,23 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
             timings={"contacts": t_contacts, **frame.timings,
                      "solve": (t_solve - t1) - sum(frame.timings.values())})
         res.equilibrium_error = equilibrium_error(packing, res)
+        _warn_large_displacement(packing, res, name if len(names) > 1 else None)
         out[name] = res
     return out
+
+
+def _warn_large_displacement(packing, res: FrameResult, case) -> None:
+    """The analysis is linear (small displacements): a disk that moves by more than its own
+    radius is outside its range, and the forces then mean little."""
+    u = np.hypot(res.u[:, 0], res.u[:, 1])
+    ratio = np.where(np.isfinite(u), u / packing.radii, 0.0)
+    k = int(np.argmax(ratio)) if ratio.size else 0
+    if ratio.size and ratio[k] > 1.0:
+        where = f" (case {case!r})" if case else ""
+        warnings.warn(f"frame displacement{where} of disk {k} is {u[k]:.3g}, {ratio[k]:.3g} times "
+                      "its radius: beyond the small displacements of this linear analysis (with "
+                      "one P for all contacts the forces do not depend on G or P, and displacements "
+                      "scale as G^-2/3 P^-1/3)", FrameWarning, stacklevel=3)
 
 
 def equilibrium_error(packing, res: FrameResult) -> float:

@@ -54,14 +54,33 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
 
     if not isinstance(seeds, int) or seeds < 2:
         raise ValueError(f"seeds must be an integer >= 2, got {seeds!r}")
+    import json
+    import platform
+    import sys
+
+    from . import __version__
+
     out = Path(out)
     figs = out / "figures"
     t_start = time.perf_counter()
+    params = {"granpack": __version__, "numpy": np.__version__, "python": platform.python_version(),
+              "seeds": seeds, "n": paper.N_PARTICLES, "large_n": LARGE_N, "large_width": LARGE_WIDTH,
+              "large_seeds": min(seeds, 10), "repose_thetas": list(REPOSE_THETAS),
+              "frame": {"G": 1e6, "nu": 0.3, "P": 0.01, "vertical": 1.0, "horizontal": 0.5}}
     md = ["# Hakuno & Hirao (1973), rerun with granpack", "",
+          f"granpack {__version__} (NumPy {np.__version__}, Python {platform.python_version()}); "
+          f"`granpack reproduce --seeds {seeds}`; every parameter is in reproduce.json.", "",
           f"Seeds per Table 1 entry: {seeds} at N = {paper.N_PARTICLES} (box width 1) and "
           f"{min(seeds, 10)} at N = {LARGE_N:,} (box width {LARGE_WIDTH:g}). Void ratios are "
           f"exact (analytic disk/rectangle areas) in the default window: {measure.WINDOW_RULE}.",
           ""]
+    if seeds < 10:
+        few = (f"Only {seeds} seeds: the standard deviations and 95 % intervals below rest on so "
+               "few packings that they mean little, and the verdicts with them; use --seeds 20 "
+               "or more (the default is 50).")
+        md += [f"**Warning.** {few}", ""]
+        if not quiet:
+            print(f"granpack reproduce: warning: {few}", file=sys.stderr)
     steps = tqdm(total=5, desc="reproduce", disable=True if quiet else None, leave=False)
 
     # -- Fig. 9 --------------------------------------------------------------------------------
@@ -219,6 +238,17 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
            f"other: here {100 * (1 - lean(tens)):.0f} % of the tension (by magnitude) is in members "
            f"leaning like '\\\\' and {100 * lean(comp):.0f} % of the compression in members leaning "
            "like '/'.", ""]
+    share_t, share_c = 1 - lean(tens), lean(comp)
+    agree_t, agree_c = share_t > 0.5, share_c > 0.5
+    verdict = ("agrees with the paper: most tension leans '\\\\' and most compression '/'"
+               if agree_t and agree_c else
+               "agrees in part: " + ("the tension" if agree_t else "the compression") +
+               " leans as in the paper, the " + ("compression" if agree_t else "tension") + " does not"
+               if agree_t or agree_c else
+               "disagrees with the paper: neither tension nor compression leans as it describes")
+    md += [f"**Verdict (Figs. 13-14):** {verdict} ({100 * share_t:.0f} % and {100 * share_c:.0f} % "
+           "by magnitude, where more than 50 % counts as agreement). One packing and one seed: a "
+           "qualitative comparison, as the paper's was.", ""]
     steps.update()
 
     # -- random numbers ---------------------------------------------------------------------------
@@ -236,6 +266,8 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
     steps.update()
     steps.close()
     out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "reproduce.json") as tmp, open(tmp, "w") as fh:
+        json.dump(params, fh, indent=2)
     with atomic_path(out / "report.md") as tmp, open(tmp, "w") as fh:
         fh.write("\n".join(md) + "\n")
     return out / "report.md"

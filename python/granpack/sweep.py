@@ -25,6 +25,7 @@ import itertools
 import json
 import math
 import os
+import sys
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -48,6 +49,10 @@ class Sweep:
     seeds: list
     source: str = "<dict>"
     tasks: list = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        axes = ", ".join(f"{k} x{len(v)}" for k, v in self.axes.items())
+        return f"Sweep({self.name!r}, {len(self.tasks)} tasks: {axes + ', ' if axes else ''}{len(self.seeds)} seeds)"
 
     def __post_init__(self):
         self.tasks = [dict(zip(self.axes, combo), **{"pack.seed": s})
@@ -196,9 +201,16 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
     own = client is None
     cluster = None
     if own and todo:
+        from . import _dask
+
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+        processes = not _dask.unguarded_script_call()
+        if not processes:
+            print("granpack.sweep: sweep.run is called outside `if __name__ == \"__main__\":`, so "
+                  "its workers run as threads (guard the call for worker processes)", file=sys.stderr)
+        with _dask.sigint_ignored_in_children():
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                                   dashboard_address=":0")
         client = Client(cluster)
     rows = dict(done)
     sink = open(out / "rows.jsonl", "a") if out is not None else None
@@ -226,6 +238,9 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
             finally:
                 bar.close()
     except KeyboardInterrupt:
+        from . import _dask
+
+        _dask.quiet_logs()
         client.cancel([f for f in futures if not f.done()])
         raise
     finally:
