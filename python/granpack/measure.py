@@ -178,6 +178,7 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
         slope, err = abs(coef[0]), math.sqrt(cov[0, 0])
         out[name] = math.degrees(math.atan(slope))
         out[f"{name}_stderr"] = math.degrees(err / (1 + slope * slope))
+        out[f"{name}_line"] = (float(coef[0]), float(coef[1]))  # height = a x + b, for figures
     sides = [v for v in (out["left"], out["right"]) if math.isfinite(v)]
     out["mean"] = float(np.mean(sides)) if sides else math.nan
     out["spread"] = abs(out["left"] - out["right"]) / 2  # NaN unless both flanks were fitted

@@ -194,10 +194,14 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
         repose.append((theta, float(np.mean(outline))))
         md.append(f"| {theta:g} | {math.degrees(theta):.1f} | {fit_txt} | {np.mean(outline):.1f} | "
                   f"{np.mean(heights):.3f} | {np.mean(bases):.3f} |")
-    heap = pack(3000, "S", r_max=0.01, theta=0.4, walls=False, drop_window=(0.45, 0.55), seed=0)
-    plot.save(plot.packing_figure(heap, title="heap, theta = 0.4"), figs / "heap.png", dpi=110)
+    # the frictionless heap: the one with flanks to fit (with friction the heap is a tower)
+    heap = pack(3000, "S", r_max=0.01, theta=0.0, walls=False, drop_window=(0.45, 0.55), seed=0)
+    plot.save(plot.heap_figure(heap, measure.angle_of_repose(heap),
+                               title="frictionless heap (theta = 0), 3,000 disks, seed 0"),
+              figs / "heap.png", dpi=110)
     steep = [(t, a) for t, a in repose if t > 0 and a > math.degrees(t)]
     md += ["", "![heap](figures/heap.png)", "",
+           "The figure shows the frictionless heap with the lines fitted to its flanks.", "",
            f"The paper found its angle of repose far steeper than real sand. So does this model, "
            f"and more: for {len(steep)} of the {len(REPOSE_THETAS) - 1} friction angles above zero "
            "the heap's outline stands steeper than the friction angle; with friction the 'heap' is "

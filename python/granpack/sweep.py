@@ -301,7 +301,16 @@ def _write_tables(sweep: Sweep, rows: list, out: Path) -> None:
     _figures(df, sweep, out)
 
 
+def _unit(axis: str) -> str:
+    from .scene import _RANGES
+
+    spec = _RANGES.get(axis)
+    return f" ({spec[2]})" if spec else ""
+
+
 def _figures(df, sweep: Sweep, out: Path) -> None:
+    """e against each varied parameter: one curve per combination of the other varied
+    parameters (a point never pools them), 95 % intervals over seeds."""
     from matplotlib.figure import Figure
 
     from . import plot
@@ -309,18 +318,29 @@ def _figures(df, sweep: Sweep, out: Path) -> None:
     ok = df[df["error"] == ""]
     if ok.empty or "e" not in ok:
         return
-    for axis in sweep.axes:
-        s = summarize(ok, [axis])
-        fig = Figure(figsize=(5, 3.5), layout="constrained")
+    varied = [a for a, v in sweep.axes.items() if len(v) > 1]  # a one-value axis is a constant
+    for axis in varied:
+        others = [a for a in varied if a != axis]
+        s = summarize(ok, [axis] + others)
+        fig = Figure(figsize=(7.5 if others else 5.5, 3.6), layout="constrained")
         ax = fig.add_subplot()
-        labels = [str(v) for v in s[axis]]
-        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in s[axis])
-        x = s[axis].astype(float).to_numpy() if numeric else np.arange(len(s))
-        y, lo, hi = s["e_mean"].to_numpy(), s["e_ci_lo"].to_numpy(), s["e_ci_hi"].to_numpy()
-        ax.errorbar(x, y, yerr=[np.nan_to_num(y - lo), np.nan_to_num(hi - y)], marker="o", capsize=3)
+        values = list(dict.fromkeys(s[axis]))
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        groups = s.groupby(others, sort=False) if others else [((), s)]
+        for k, (key, g) in enumerate(groups):
+            key = key if isinstance(key, tuple) else (key,)
+            x = g[axis].astype(float).to_numpy() if numeric else np.array([values.index(v) for v in g[axis]])
+            y, lo, hi = g["e_mean"].to_numpy(), g["e_ci_lo"].to_numpy(), g["e_ci_hi"].to_numpy()
+            label = ", ".join(f"{a} = {v}" for a, v in zip(others, key)) or None
+            ax.errorbar(x, y, yerr=[np.nan_to_num(y - lo), np.nan_to_num(hi - y)], marker="os^vDP"[k % 6],
+                        capsize=3, label=label, color=plot.PALETTE[k % len(plot.PALETTE)])
         if not numeric:
-            ax.set_xticks(x, labels, rotation=20, fontsize=7)
-        ax.set_xlabel(axis)
+            ax.set_xticks(np.arange(len(values)), [str(v) for v in values], rotation=20, fontsize=7)
+        ax.set_xlabel(f"{axis}{_unit(axis)}")
         ax.set_ylabel("void ratio e (mean, 95 % interval)")
-        ax.set_title(f"{sweep.name}: e against {axis}", fontsize=10)
+        if others:
+            ax.legend(fontsize=7, title="other parameters", title_fontsize=7, loc="upper left",
+                      bbox_to_anchor=(1.01, 1.0), frameon=False)
+        n_seeds = len(sweep.seeds)
+        ax.set_title(f"{sweep.name}: e against {axis} ({n_seeds} seeds per point)", fontsize=10)
         plot.save(fig, out / f"e_vs_{axis.replace('.', '_')}.png", dpi=110)
