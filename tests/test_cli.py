@@ -282,7 +282,7 @@ def test_reused_output_folder(tmp_path, capsys):
 
 
 def test_csv_files_read_with_pandas(tmp_path):
-    pd = pytest.importorskip("pandas")
+    import pandas as pd
     scene = tmp_path / "s.toml"
     scene.write_text("[pack]\nn = 80\ngradation = 'M'\ntheta = 0.4\nseed = 0\n"
                      "[frame]\nG = 1e6\nnu = 0.3\nP = 0.01\n[figures]\ndraw = []\n")

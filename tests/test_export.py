@@ -106,7 +106,7 @@ def test_lammps_bad_options(packings, tmp_path, kw, match):
 
 
 def test_vtk_read_back_with_meshio(packings, tmp_path):
-    meshio = pytest.importorskip("meshio")
+    import meshio
     p = packings["M"]
     res = frame.analyze(p, G=1e6, nu=0.3, P=0.01, loads=loads.fig12())
     m = meshio.read(export.vtk(p, tmp_path / "p.vtu", frame=res))
@@ -133,7 +133,7 @@ def test_vtk_read_back_with_meshio(packings, tmp_path):
 
 def test_vtk_generic_contact_arrays(packings, tmp_path):
     """A stability-like result: any per-contact arrays plus the pairs."""
-    meshio = pytest.importorskip("meshio")
+    import meshio
     p = packings["G"]
     c = p.contacts()
     rng = np.random.default_rng(0)
@@ -201,7 +201,7 @@ def test_scene_export_table(tmp_path):
         assert (out / name).stat().st_size > 0
     d = export.read_lammps(out / "packing.data")
     assert d["n_types"] == 4
-    meshio = pytest.importorskip("meshio")
+    import meshio
     m = meshio.read(out / "packing.vtu")
     assert "N" in m.cell_data  # the frame ran, so the lines carry its forces
     manifest = json.loads((out / "manifest.json").read_text())

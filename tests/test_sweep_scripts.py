@@ -6,6 +6,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 SPEC = ('{"name": "s", "base": {"pack": {"n": 60, "gradation": "S", "r_max": 0.04}, "measure": {}}, '
         '"axes": {"pack.theta": [0.0, 0.4]}, "seeds": 2}')
 
@@ -34,6 +36,7 @@ def test_guarded_script_uses_processes_quietly(tmp_path):
     assert res.stdout.split() == ["4", "True"] and "threads" not in res.stderr
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="process groups and SIGINT are POSIX")
 def test_ctrl_c_to_the_process_group_prints_one_line(tmp_path):
     spec = tmp_path / "big.toml"
     spec.write_text('name = "big"\nseeds = 400\n[base.pack]\nn = 3000\ngradation = "S"\n'

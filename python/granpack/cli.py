@@ -56,7 +56,9 @@ def _sweep(args) -> int:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     client = None
     if args.scheduler:
-        from dask.distributed import Client
+        from ._extras import need
+
+        Client = need("dask.distributed").Client
 
         try:
             client = Client(args.scheduler, timeout=30)
@@ -126,8 +128,17 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line_warnings() -> None:
+    """Warnings on the command line as one line each, without the source line."""
+    import warnings
+
+    warnings.formatwarning = lambda message, category, *a, **k: \
+        f"granpack: warning: {message} [{category.__name__}]\n"
+
+
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
+    _one_line_warnings()
     try:
         if args.command == "scene":
             from .scene import EXAMPLE

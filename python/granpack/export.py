@@ -29,17 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ._extras import need
 from .packing import STOP_REASONS, Packing, _jsonable, atomic_path
 
 FORMATS = {"lammps": ".data", "vtk": ".vtu", "xyz": ".xyz", "yade": ".txt"}
-
-
-def _need(module: str, extra: str):
-    try:
-        return __import__(module)
-    except ImportError:
-        raise ImportError(f"{module} is needed for this; install it with: "
-                          f"pip install 'granpack[{extra}]'") from None
 
 
 def _check_packing(p) -> Packing:
@@ -245,7 +238,7 @@ def _contact_arrays(forces, pairs):
 
 def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     """Write a .vtu for ParaView (see the module docstring)."""
-    meshio = _need("meshio", "export")
+    meshio = need("meshio")
     p = _check_packing(p)
     if frame is not None and forces is not None:
         raise ValueError("give frame= or forces=, not both")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._extras import need
 from .packing import STOP_REASONS, Packing, atomic_path
 
 # Okabe & Ito (2008): sky blue, bluish green, vermillion, grey
@@ -21,11 +22,7 @@ ALL_MEMBERS_UP_TO = 3000  # draw every member up to this many; above, thin (and 
 
 
 def _need_matplotlib():
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise ImportError("matplotlib is needed for figures; install it with: "
-                          "pip install 'granpack[plot]'") from None
+    need("matplotlib")
 
 
 def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | None = None,
@@ -320,10 +317,12 @@ def random_figure(check: dict, *, title: str = "uniform draws"):
 
 
 def save(fig, path, dpi: int = 150) -> Path:
-    """Write a figure to ``path``, complete or not at all."""
+    """Write a figure to ``path``, complete or not at all, cropped to its content (equal-aspect
+    axes otherwise leave bands of white)."""
     path = Path(path)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi)
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi, bbox_inches="tight",
+                    pad_inches=0.05)
     return path
 
 

@@ -50,10 +50,13 @@ def _verdict(paper_value: float, iv: dict) -> str:
 def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=None) -> Path:
     """Run everything and write ``out/report.md``; returns its path. Table 1 runs through
     granpack.sweep: on ``client`` (a dask.distributed Client), or a LocalCluster of ``workers``."""
-    from tqdm.auto import tqdm
+    from ._extras import need
+    from ._progress import bar
 
     if not isinstance(seeds, int) or seeds < 2:
         raise ValueError(f"seeds must be an integer >= 2, got {seeds!r}")
+    for module in ("matplotlib", "pandas", "dask.distributed", "pyarrow"):  # before any work
+        need(module)
     import json
     import platform
     import sys
@@ -81,7 +84,7 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
         md += [f"**Warning.** {few}", ""]
         if not quiet:
             print(f"granpack reproduce: warning: {few}", file=sys.stderr)
-    steps = tqdm(total=5, desc="reproduce", disable=True if quiet else None, leave=False)
+    steps = bar(total=5, desc="reproduce", disable=quiet)
 
     # -- Fig. 9 --------------------------------------------------------------------------------
     md += ["## The seven packings of Fig. 9", "",

@@ -79,8 +79,22 @@ def _members_table(packing, result):
 
 def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     """Run the scene's stages and write their files into ``out``; returns the summary."""
+    from ._extras import need
     from ._progress import bar
 
+    if scene.figures:  # a missing extra is found before any work
+        try:
+            need("matplotlib")
+        except ImportError as e:
+            if scene.figures_asked:
+                raise
+            import dataclasses
+
+            scene = dataclasses.replace(scene, figures=[])  # the default packing.png is optional
+            if not quiet:
+                print(f"granpack: note: packing.png not drawn: {e}", file=sys.stderr)
+    if "vtk" in (scene.export or {}).get("to", []):
+        need("meshio")
     out = Path(out)
     timings = {}
     written = []

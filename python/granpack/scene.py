@@ -103,6 +103,7 @@ class Scene:
     figures: list = field(default_factory=lambda: ["packing"])
     dpi: int = 150
     window: bool = False          # draw the measuring window on packing figures
+    figures_asked: bool = False   # a [figures] table: without one, packing.png is optional
     export: dict | None = None    # {"to": [...], "types": ..., "mass": ...}
 
 
@@ -197,7 +198,8 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     name = data.get("name", Path(source).stem if source[:1] != "<" else "scene")
     return Scene(name=name, title=data.get("title", name), pack=pack, source=source,
                  measure=measure, frame=frame, figures=figures, dpi=dpi,
-                 window=data.get("figures", {}).get("window", False), export=export)
+                 window=data.get("figures", {}).get("window", False), export=export,
+                 figures_asked="figures" in data)
 
 
 def _fits(pack: dict, g: Gradation, source: str) -> None:

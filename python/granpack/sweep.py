@@ -184,9 +184,13 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
     LocalCluster of ``workers`` processes (default: the cores). ``out``: a folder for rows,
     tables and figures (and for resuming); None keeps everything in memory. ``chunk``: tasks
     per Dask task (default: enough for about 20 chunks per worker, at most 50 tasks)."""
-    import pandas as pd
-    from dask.distributed import Client, LocalCluster, as_completed
-    from tqdm.auto import tqdm
+    from ._extras import need
+    from ._progress import bar as progress_bar
+
+    pd = need("pandas")
+    need("pyarrow")
+    Client, LocalCluster, as_completed = (getattr(need("dask.distributed"), k) for k in
+                                          ("Client", "LocalCluster", "as_completed"))
 
     sweep = spec if isinstance(spec, Sweep) else (load(spec) if isinstance(spec, (str, Path))
                                                   else from_dict(spec))
@@ -224,8 +228,8 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
             # the base scene is a small dict: it travels with each chunk (keys unique per run)
             futures = [client.submit(run_chunk, sweep.base, todo[k:k + size], pure=False)
                        for k in range(0, len(todo), size)]
-            bar = tqdm(total=len(sweep.tasks), initial=len(done), desc=f"sweep {sweep.name}",
-                       unit="task", disable=None if progress else True)
+            bar = progress_bar(total=len(sweep.tasks), initial=len(done), desc=f"sweep {sweep.name}",
+                               unit="task", disable=not progress)
             try:
                 for fut in as_completed(futures):
                     for row in fut.result():
@@ -298,6 +302,13 @@ def _write_tables(sweep: Sweep, rows: list, out: Path) -> None:
     summary = summarize(df, list(sweep.axes))
     with atomic_path(out / "summary.csv") as tmp:
         summary.to_csv(tmp, index=False)
+    try:
+        from ._extras import need
+
+        need("matplotlib")
+    except ImportError as e:  # the tables are the result; figures are a bonus
+        print(f"granpack.sweep: note: no figures: {e}", file=sys.stderr)
+        return
     _figures(df, sweep, out)
 
 
