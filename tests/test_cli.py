@@ -246,7 +246,7 @@ def test_example_scene_has_every_key_and_runs(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("command", [["run"], ["reproduce", "--seeds", "2"], ["sweep", "SWEEP"]])
-def test_out_is_a_file_or_not_writable(tmp_path, capsys, command):
+def test_out_is_a_file_or_not_writable(tmp_path, capsys, monkeypatch, command):
     import os
 
     command = [str(EXAMPLES / "sweep_friction.toml") if c == "SWEEP" else c for c in command]
@@ -257,11 +257,15 @@ def test_out_is_a_file_or_not_writable(tmp_path, capsys, command):
     assert "is a file, not a folder" in err and len(err.strip().splitlines()) == 1
     assert cli.main(command + ["--out", str(f / "sub")]) == 2
     assert "is a file, not a folder" in capsys.readouterr().err
-    if os.geteuid() != 0:  # root may write anywhere
-        ro = tmp_path / "ro"
-        ro.mkdir(mode=0o500)
-        assert cli.main(command + ["--out", str(ro / "x")]) == 2
-        assert "is not writable" in capsys.readouterr().err
+    ro = tmp_path / "ro"
+    ro.mkdir(mode=0o500)
+    real_access = os.access
+    # root may write anywhere: ask os.access as a user without write permission would
+    monkeypatch.setattr(cli.os, "access", lambda p, mode: False if Path(p) == ro else real_access(p, mode))
+    assert cli.main(command + ["--out", str(ro / "x" / "y")]) == 2
+    err = capsys.readouterr().err
+    assert f"{str(ro)!r} is not writable" in err and len(err.strip().splitlines()) == 1
+    assert not (ro / "x").exists()
 
 
 def test_reused_output_folder(tmp_path, capsys):

@@ -1,12 +1,10 @@
 """Export: LAMMPS data files read by a real LAMMPS, VTK read back by meshio, plain text and
 extended XYZ read back; the command line and the scene's [export] table."""
 import ctypes
+import dataclasses
 import json
 import math
-import os
-import sys
 from importlib import metadata
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -150,6 +148,22 @@ def test_vtk_generic_contact_arrays(packings, tmp_path):
 
     m = meshio.read(export.vtk(p, tmp_path / "o.vtu", forces=Result()))
     np.testing.assert_array_equal(m.cell_data["T"][block], np.arange(len(c)))
+
+    @dataclasses.dataclass(frozen=True)
+    class Stability:  # shaped like granpack.stability.StabilityResult
+        stable: bool
+        i: np.ndarray
+        j: np.ndarray
+        normal: np.ndarray
+        N: np.ndarray
+        T: np.ndarray
+        status: str
+
+    s = Stability(True, c.i, c.j, c.normal, rng.random(len(c)), rng.random(len(c)), "optimal")
+    m = meshio.read(export.vtk(p, tmp_path / "st.vtu", forces=s))
+    np.testing.assert_array_equal(m.cell_data["N"][block], s.N)
+    np.testing.assert_array_equal(m.cell_data["normal"][block], s.normal)
+    assert "status" not in m.cell_data and "stable" not in m.cell_data
     with pytest.raises(ValueError, match="contact pairs"):
         export.vtk(p, tmp_path / "bad.vtu", forces={"N": np.zeros(len(c))})
     m = meshio.read(export.vtk(p, tmp_path / "plain.vtu"))  # contacts only

@@ -213,8 +213,13 @@ def read_xyz(path) -> dict:
 # -- VTK (ParaView) ------------------------------------------------------------------------------
 def _contact_arrays(forces, pairs):
     """(i, j, {name: per-contact array}) from a FrameResult-like object or a mapping."""
-    if isinstance(forces, dict):
+    import dataclasses
+    from collections.abc import Mapping
+
+    if isinstance(forces, Mapping):
         items = dict(forces)
+    elif dataclasses.is_dataclass(forces):
+        items = {f.name: getattr(forces, f.name) for f in dataclasses.fields(forces)}
     else:
         items = {k: v for k, v in vars(forces).items() if not k.startswith("_")}
     if pairs is not None:

@@ -52,9 +52,12 @@ def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | Non
 
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="k", lw=1.2, ls="--", zorder=5))
         handles.append(Line2D([], [], color="k", ls="--", lw=1.2, label="measuring window"))
-    if handles:
+    if handles and color_by == "stop":
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8,
-                  frameon=False, title="stopped on" if color_by == "stop" else None, title_fontsize=8)
+                  frameon=False, title="stopped on", title_fontsize=8)
+    elif handles:  # the colour bar takes the right-hand side
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8,
+                  frameon=False)
     return fig
 
 
