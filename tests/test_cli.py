@@ -309,3 +309,34 @@ def test_csv_files_read_with_pandas(tmp_path):
     floor = m["kind"] == "floor"
     np_.testing.assert_allclose(m.loc[floor, "y_j"], 0.0, atol=1e-12)
     np_.testing.assert_allclose(m.loc[floor, "angle_deg"], -90.0)
+
+
+def test_every_stage_reports_progress(tmp_path, monkeypatch):
+    """From runner.LARGE disks on, each stage after deposition names itself on the progress line."""
+    from granpack import _progress, runner
+
+    seen = []
+
+    class Recorder:
+        def __init__(self, **kw):
+            self.kw = kw
+
+        def update(self, n=1):
+            seen.append(("update", self.kw["desc"]))
+
+        def set_postfix_str(self, s="", refresh=True):
+            seen.append(("stage", s))
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(runner, "LARGE", 0)
+    monkeypatch.setattr(_progress, "bar", lambda **kw: Recorder(**kw) if not kw.get("disable") else _progress._Null())
+    scene = tmp_path / "s.toml"
+    scene.write_text(FULL_SCENE.replace('dpi = 60', 'dpi = 30') + '[export]\nto = ["lammps", "vtk"]\n')
+    assert cli.main(["run", str(scene), "--out", str(tmp_path / "o")]) == 0
+    stages = [s for kind, s in seen if kind == "stage"]
+    assert stages == ["measure", "frame"] + [f"figure {f}" for f in
+                                             ("packing", "size", "gradation", "rose", "axial", "shear", "random")] + \
+        ["export lammps", "export vtk"]
+    assert sum(1 for kind, d in seen if kind == "update" and d == "full") == len(stages)

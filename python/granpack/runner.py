@@ -231,6 +231,8 @@ def _stages(scene, packing, out, summary, timings, written, stages):
                 fig = plot.rose_figure(fab if fab is not None else measure.fabric(packing))
             elif name in ("axial", "shear"):
                 fig = plot.force_network_figure(packing, result, quantity="N" if name == "axial" else "V")
+            elif name == "heap":
+                fig = plot.heap_figure(packing, measure.angle_of_repose(packing), title=scene.title)
             else:  # random
                 fig = plot.random_figure(measure.random_check(packing.draws))
             fname = f"{'packing_size' if name == 'size' else name}.png"

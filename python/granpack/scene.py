@@ -27,7 +27,7 @@ with every key, commented; in short:
     supports = "fixed"          # or "slide"
     model = "frame"             # or "truss"
     [figures]                   # PNG figures; without this table only packing.png is drawn
-    draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random"
+    draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random", "heap"
     dpi = 150
     [export]                    # files for other codes (granpack.export)
     to = ["lammps", "vtk"]      # also "xyz" (OVITO), "yade" (x y z r)
@@ -56,7 +56,7 @@ _FRAME = {"G": float, "nu": float, "P": float, "loads": (str, list), "vertical":
           "horizontal": float, "supports": str, "model": str, "ordering": str}
 _FIGURES = {"draw": list, "dpi": int, "window": bool}
 _EXPORT = {"to": (str, list), "types": (str, int, list), "mass": str}
-FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random")
+FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random", "heap")
 LOADS = ("self-weight", "fig12", "surcharge", "side")
 _GRAD_TABLE = {"sizes": list, "fractions": list, "basis": str, "name": str, "r_max": float,
                "diameters": list, "ratio": list}
@@ -333,7 +333,8 @@ model = "frame"                # or "truss": axial members only
 ordering = "auto"              # "auto", "disk-amd", "nd", "amd" or "natural"
 
 [figures]                      # PNG figures; without this table only packing.png is drawn
-draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random"]
+draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random", "heap"]
+                               # heap: the surface with straight lines fitted to both flanks
 dpi = 150                      # resolution, in [20, 1200]
 window = true                  # draw the measuring window on packing figures
 
