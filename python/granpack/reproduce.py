@@ -253,6 +253,14 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
                " leans as in the paper, the " + ("compression" if agree_t else "tension") + " does not"
                if agree_t or agree_c else
                "disagrees with the paper: neither tension nor compression leans as it describes")
+    moved = np.hypot(res.u[:, 0], res.u[:, 1]) / m.radii
+    k_moved = int(np.argmax(moved))
+    md += [f"The largest displacement is {moved[k_moved]:.3g} times its disk's radius (disk "
+           f"{k_moved}, a {m.stop[k_moved]} disk): "
+           + ("beyond the small displacements of the linear analysis, so read the figures as the "
+              "linear force distribution, which these G and P do not change (a stiffer G "
+              "shrinks the displacements as G^-2/3)." if moved[k_moved] > 1 else
+              "within the range of the linear analysis."), ""]
     md += [f"**Verdict (Figs. 13-14):** {verdict} ({100 * share_t:.0f} % and {100 * share_c:.0f} % "
            "by magnitude, where more than 50 % counts as agreement). One packing and one seed: a "
            "qualitative comparison, as the paper's was.", ""]
