@@ -37,7 +37,7 @@ def test_small_sweep_on_a_local_cluster(local_client, tmp_path):
         assert col in df.columns
     assert df["n"].eq(150).all() and df["e"].between(0.05, 3).all()
     names = sorted(f.name for f in tmp_path.iterdir())
-    assert names == sorted(["rows.jsonl", "results.csv", "results.parquet", "summary.csv",
+    assert names == sorted(["sweep.json", "rows.jsonl", "results.csv", "results.parquet", "summary.csv",
                             "e_vs_pack_theta.png", "e_vs_pack_cohesion.png"])
     import pandas as pd
 

@@ -94,6 +94,7 @@ class Gradation:
         if not (np.all(np.isfinite(w)) and np.all(w >= 0) and w.sum() > 0):
             raise ValueError(f"ratio must be non-negative with a positive sum, got {w}")
         order = np.argsort(dia)
+        w = w / w.max()  # first: a sum of ratios near 1e308 would overflow
         dia, w = dia[order], w[order] / w.sum()
         d = dia / dia.max()
         sizes, fracs, acc = [0.0], [0.0], 0.0
@@ -207,10 +208,14 @@ def stats_of_radii(radii, basis: str = "mass") -> dict:
     """D10..D60, Cu, Cc of sampled disks (diameters; by mass ~ r^2 or by number)."""
     if basis not in ("number", "mass"):
         raise ValueError(f"basis must be 'number' or 'mass', got {basis!r}")
-    dia = np.sort(2.0 * _validate.vector("radii", radii))
-    if dia.size == 0:
+    r = _validate.vector("radii", radii)
+    if r.size == 0:
         raise ValueError("radii is empty: no disks to grade")
-    w = dia**2 if basis == "mass" else np.ones_like(dia)
+    k = _validate.first_bad(~(r > 0) | ~np.isfinite(r))
+    if k is not None:
+        raise ValueError(f"radii[{k}] must be positive and finite, got {float(r[k])!r}")
+    dia = np.sort(2.0 * r)
+    w = (dia / dia[-1]) ** 2 if basis == "mass" else np.ones_like(dia)  # scaled: no overflow
     cum = np.cumsum(w) / w.sum()
     return _d_values({p: float(dia[min(np.searchsorted(cum, p / 100.0 - 1e-12), dia.size - 1)])
                       for p in PERCENTS})

@@ -15,6 +15,7 @@ from . import _validate
 from ._rays import first_hits
 
 WINDOW_RULE = "full width x [0, median surface height - 4 r_max]"
+MAX_RAYS = 5e7  # surface rays (a few hundred MB of work arrays)
 
 
 # -- exact disk / rectangle areas ------------------------------------------------------------
@@ -63,6 +64,9 @@ def surface_profile(packing, spacing: float | None = None):
         raise ValueError("the packing is empty: no surface to measure")
     lo, hi = _x_extent(packing)
     spacing = float(packing.radii.min()) / 2 if spacing is None else _validate.real("spacing", spacing, lo=0, lo_open=True)
+    if (hi - lo) / spacing > MAX_RAYS:
+        raise ValueError(f"spacing = {spacing!r} needs {(hi - lo) / spacing:.3g} rays across "
+                         f"[{lo!r}, {hi!r}]; at most {MAX_RAYS:.0e}: give a larger spacing")
     x, _, y = first_hits(packing.centers, packing.radii, "top", lo, hi, spacing)
     return x, np.nan_to_num(y, nan=0.0)
 
@@ -78,16 +82,26 @@ def default_window(packing):
     return x0, x1, 0.0, top
 
 
-def void_ratio(packing, window=None) -> dict:
-    """Void ratio e = void / solid and porosity n = e / (1 + e) in a window, exactly."""
-    if window is None:
-        window = default_window(packing)
+def check_window(window) -> tuple:
+    """(x0, x1, y0, y1) as floats: finite, with x1 > x0 and y1 > y0 (else a ValueError)."""
     try:
         x0, x1, y0, y1 = (float(v) for v in window)
     except (TypeError, ValueError):
         raise ValueError(f"window must be (x0, x1, y0, y1), got {window!r}") from None
-    if not (x1 > x0 and y1 > y0) or not all(map(math.isfinite, (x0, x1, y0, y1))):
+    if not all(map(math.isfinite, (x0, x1, y0, y1))):
+        raise ValueError(f"window must be finite, got {window!r}")
+    if not (x1 > x0 and y1 > y0):
         raise ValueError(f"window must have x1 > x0 and y1 > y0, got {window!r}")
+    if not math.isfinite((x1 - x0) * (y1 - y0)):
+        raise ValueError(f"window {window!r} has an area beyond double precision")
+    return x0, x1, y0, y1
+
+
+def void_ratio(packing, window=None) -> dict:
+    """Void ratio e = void / solid and porosity n = e / (1 + e) in a window, exactly."""
+    if window is None:
+        window = default_window(packing)
+    x0, x1, y0, y1 = check_window(window)
     solid = float(disk_rectangle_area(packing.centers, packing.radii, x0, x1, y0, y1).sum())
     area = (x1 - x0) * (y1 - y0)
     if solid <= 0:
@@ -189,10 +203,16 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
 def random_check(draws, bins: int = 10) -> dict:
     """Histogram of uniform draws on [0, 1) and Pearson's chi-square against uniformity, with a
     p-value from the Wilson-Hilferty approximation of the chi-square distribution."""
-    u = np.asarray(draws, dtype=np.float64).ravel()
+    try:
+        u = np.asarray(draws, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"draws must be an array of numbers, got {draws!r}") from None
     bins = _validate.integer("bins", bins, lo=2)
     if u.size == 0:
         raise ValueError("draws is empty")
+    k = _validate.first_bad(~((u >= 0) & (u < 1)))
+    if k is not None:
+        raise ValueError(f"draws[{k}] = {float(u[k])!r} is not a uniform draw in [0, 1)")
     counts, edges = np.histogram(u, bins=bins, range=(0.0, 1.0))
     expected = u.size / bins
     chi2 = float(((counts - expected) ** 2 / expected).sum())
@@ -206,11 +226,9 @@ def summary(packing, window=None, contacts=None) -> dict:
     """Scalar measurements of a packing (for scenes, reports and sweeps)."""
     c = packing.contacts() if contacts is None else contacts
     out = {"n": packing.n, "height": packing.height}
-    try:
-        v = void_ratio(packing, window)
-        out.update(e=v["e"], porosity=v["porosity"], window=list(v["window"]))
-    except ValueError:
-        out.update(e=math.nan, porosity=math.nan, window=None)
+    # no fallback to NaN: a bad window, or a packing too thin for the default one, is an error
+    v = void_ratio(packing, window)
+    out.update(e=v["e"], porosity=v["porosity"], window=list(v["window"]))
     z = coordination(packing, c)
     f = fabric(packing, c)
     out.update(z=z["z"], z_without_rattlers=z["z_without_rattlers"],

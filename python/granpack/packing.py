@@ -9,12 +9,11 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from . import _core, _validate
+from . import _core, _files, _validate
 from .gradation import resolve
 
 STOP_REASONS = ("floor", "wall", "perched", "cradled")
@@ -39,12 +38,16 @@ class Packing:
     """
 
     def __init__(self, centers, radii, stop_code, supports, params: dict, draws=None):
-        self.centers = np.asarray(centers, dtype=np.float64).reshape(-1, 2)
-        self.radii = np.asarray(radii, dtype=np.float64)
-        self.stop_code = np.asarray(stop_code, dtype=np.int8)
-        self.supports = np.asarray(supports, dtype=np.int64).reshape(-1, 2)
-        self.params = dict(params)
-        self.draws = None if draws is None else np.asarray(draws, dtype=np.float64).reshape(-1, 2)
+        # Every array is checked here, whoever builds the Packing (the engine, a file, a user):
+        # a NaN centre or a support pointing nowhere would otherwise reach the C++ code.
+        self.params = _check_params(params)
+        self.radii = _array("radii", radii, np.float64, 1)
+        n = self.radii.size
+        self.centers = _array("centers", centers, np.float64, 2, n)
+        self.stop_code = _array("stop_code", stop_code, np.int8, 1, n)
+        self.supports = _array("supports", supports, np.int64, 2, n)
+        self.draws = None if draws is None else _array("draws", draws, np.float64, 2, n)
+        _check_rows(self)
         for a in (self.centers, self.radii, self.stop_code, self.supports):
             a.setflags(write=False)
 
@@ -114,18 +117,19 @@ class Packing:
         path = Path(path)
         if path.suffix not in (".npz", ".csv"):
             raise ValueError(f"path must end in .npz or .csv, got {str(path)!r}")
-        with _atomic(path) as tmp:
+        params = json.dumps(_jsonable(dict(self.params, n=self.n)))  # n: the row count, checked on load
+        with _files.atomic(path) as tmp:
             if path.suffix == ".npz":
                 extra = {} if self.draws is None else {"draws": self.draws}
                 with open(tmp, "wb") as fh:
                     np.savez_compressed(fh, centers=self.centers, radii=self.radii,
                                         stop_code=self.stop_code, supports=self.supports,
-                                        params=json.dumps(_jsonable(self.params)), **extra)
+                                        params=params, **extra)
             else:
-                with open(tmp, "w") as fh:
-                    fh.write(f"# granpack packing; params = {json.dumps(_jsonable(self.params))}\n")
+                with open(tmp, "w", encoding="utf-8") as fh:
+                    fh.write(f"# granpack packing; params = {params}\n")
                     fh.write("# supports: disk index, or -1 floor, -2 left wall, -3 right wall, -4 none\n")
-                    fh.write("x,y,r,stop,support_0,support_1\n")
+                    fh.write(",".join(CSV_COLUMNS) + "\n")
                     # repr of Python floats round-trips exactly
                     cols = zip(self.centers[:, 0].tolist(), self.centers[:, 1].tolist(),
                                self.radii.tolist(), self.stop.tolist(),
@@ -135,52 +139,206 @@ class Packing:
 
     @classmethod
     def load(cls, path) -> "Packing":
+        """Read a file written by ``save``. A damaged or foreign file is a ValueError naming the
+        file (and, for a CSV, the line)."""
         path = Path(path)
+        if path.suffix not in (".npz", ".csv"):
+            raise ValueError(f"path must end in .npz or .csv, got {str(path)!r}")
         if not path.is_file():
             raise ValueError(f"path {str(path)!r} is not a file")
-        if path.suffix == ".npz":
-            with np.load(path, allow_pickle=False) as z:
-                draws = z["draws"] if "draws" in z.files else None
-                return cls(z["centers"], z["radii"], z["stop_code"], z["supports"],
-                           json.loads(str(z["params"])), draws)
-        if path.suffix == ".csv":
-            with open(path) as fh:
-                first = fh.readline()
-            params = json.loads(first.split("params = ", 1)[1])
-            with open(path) as fh:
-                lines = [ln for ln in fh.read().splitlines()[3:] if ln.strip()]
-            rows = np.array([ln.split(",") for ln in lines], dtype=str).reshape(-1, 6)
-            code = np.array([STOP_REASONS.index(s) for s in rows[:, 3]], dtype=np.int8)
-            return cls(rows[:, 0:2].astype(np.float64), rows[:, 2].astype(np.float64), code,
-                       rows[:, 4:6].astype(np.int64), params)
-        raise ValueError(f"path must end in .npz or .csv, got {str(path)!r}")
+        try:
+            return _load_npz(cls, path) if path.suffix == ".npz" else _load_csv(cls, path)
+        except _FileError as e:
+            raise ValueError(f"Packing file {str(path)!r}: {e}") from None
+        except (MemoryError, KeyboardInterrupt):
+            raise
+        except Exception as e:  # anything a damaged file can make NumPy, zipfile or json raise
+            raise ValueError(f"Packing file {str(path)!r} is damaged or not a granpack file: "
+                             f"{type(e).__name__}: {e}") from None
 
 
-class _atomic:
-    """Context manager yielding a temporary path that is renamed onto ``path`` on success."""
-
-    def __init__(self, path: Path):
-        self.path = Path(path)
-
-    def __enter__(self) -> str:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, self.tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent)
-        os.close(fd)
-        return self.tmp
-
-    def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            os.replace(self.tmp, self.path)
-        else:
-            try:
-                os.unlink(self.tmp)
-            except FileNotFoundError:
-                pass
-        return False
+CSV_COLUMNS = ("x", "y", "r", "stop", "support_0", "support_1")
+_NPZ_KEYS = ("centers", "radii", "stop_code", "supports", "params")
 
 
-def atomic_path(path) -> _atomic:
-    return _atomic(Path(path))
+class _FileError(Exception):
+    """A problem found in a file's content (the loader adds the file name)."""
+
+
+def _params_from_json(text: str) -> dict:
+    try:
+        params = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise _FileError(f"params are not valid JSON ({e})") from None
+    if not isinstance(params, dict):
+        raise _FileError(f"params must be a JSON object, got {type(params).__name__}")
+    return params
+
+
+def _count(params: dict, rows: int, what: str) -> None:
+    n = params.get("n")
+    if n is not None and n != rows:
+        raise _FileError(f"the header says n = {n!r} disks but the file holds {rows} {what} "
+                         "(truncated or edited?)")
+
+
+def _load_npz(cls, path: Path) -> "Packing":
+    with np.load(path, allow_pickle=False) as z:
+        missing = [k for k in _NPZ_KEYS if k not in z.files]
+        if missing:
+            raise _FileError(f"missing array(s) {', '.join(missing)} (has {', '.join(z.files)})")
+        arrays = {k: z[k] for k in z.files if k in _NPZ_KEYS + ("draws",)}
+    if arrays["params"].shape != () or arrays["params"].dtype.kind != "U":
+        raise _FileError(f"'params' must be a JSON string, got an array of {arrays['params'].dtype} "
+                         f"with shape {arrays['params'].shape}")
+    params = _params_from_json(str(arrays["params"]))
+    _count(params, int(arrays["radii"].size) if arrays["radii"].ndim == 1 else -1, "radii")
+    try:
+        return cls(arrays["centers"], arrays["radii"], arrays["stop_code"], arrays["supports"],
+                   params, arrays.get("draws"))
+    except ValueError as e:
+        raise _FileError(str(e)) from None
+
+
+def _load_csv(cls, path: Path) -> "Packing":
+    try:
+        with open(path, encoding="utf-8", newline="") as fh:
+            lines = fh.read().split("\n")
+    except UnicodeDecodeError as e:
+        raise _FileError(f"not a UTF-8 text file ({e})") from None
+    first = lines[0] if lines else ""
+    if not first.startswith("# granpack packing; params = "):
+        raise _FileError("line 1 must be '# granpack packing; params = {...}'")
+    params = _params_from_json(first.split("params = ", 1)[1])
+    # the header: the first line that is not a comment; columns are read by name
+    k = 1
+    while k < len(lines) and lines[k].startswith("#"):
+        k += 1
+    if k == len(lines):
+        raise _FileError("no header line (x,y,r,stop,support_0,support_1)")
+    header = [h.strip() for h in lines[k].rstrip("\r").split(",")]
+    missing = [c for c in CSV_COLUMNS if c not in header]
+    dup = sorted({h for h in header if header.count(h) > 1})
+    if missing or dup:
+        raise _FileError(f"line {k + 1}: header {lines[k]!r} " +
+                         (f"lacks column(s) {', '.join(missing)}" if missing else
+                          f"repeats column(s) {', '.join(dup)}"))
+    col = [header.index(c) for c in CSV_COLUMNS]
+    xs, ys, rs, codes, s0, s1, line_of = [], [], [], [], [], [], []
+    for m in range(k + 1, len(lines)):
+        text = lines[m].rstrip("\r")
+        if not text.strip() or text.startswith("#"):
+            continue
+        f = text.split(",")
+        if len(f) != len(header):
+            raise _FileError(f"line {m + 1}: {len(f)} fields, the header has {len(header)}: {text!r}")
+        try:
+            x, y, r = (float(f[c]) for c in col[:3])
+        except ValueError:
+            raise _FileError(f"line {m + 1}: x, y, r must be numbers, got {text!r}") from None
+        stop = f[col[3]].strip()
+        if stop not in STOP_REASONS:
+            raise _FileError(f"line {m + 1}: stop must be one of {', '.join(STOP_REASONS)}, "
+                             f"got {stop!r}")
+        try:
+            a, b = (int(f[c]) for c in col[4:])
+        except ValueError:
+            raise _FileError(f"line {m + 1}: support_0 and support_1 must be integers, "
+                             f"got {text!r}") from None
+        xs.append(x), ys.append(y), rs.append(r), codes.append(STOP_REASONS.index(stop))
+        s0.append(a), s1.append(b), line_of.append(m + 1)
+    _count(params, len(rs), "rows")
+    try:
+        return cls(np.column_stack([xs, ys]).reshape(-1, 2), np.array(rs, np.float64),
+                   np.array(codes, np.int8), np.column_stack([s0, s1]).reshape(-1, 2).astype(np.int64),
+                   params)
+    except ValueError as e:
+        row = getattr(e, "row", None)
+        where = f"line {line_of[row]} (disk {row}): " if row is not None else ""
+        raise _FileError(where + str(e)) from None
+
+
+def atomic_path(path) -> _files.atomic:
+    """A temporary path renamed onto ``path`` on success (see granpack._files.atomic)."""
+    return _files.atomic(path)
+
+
+# -- checks of a Packing's arrays ----------------------------------------------------------
+def _bad(message: str, row=None) -> ValueError:
+    e = ValueError(message)
+    e.row = row
+    return e
+
+
+def _array(name, value, dtype, ndim, n=None, lo=None, hi=None) -> np.ndarray:
+    """``value`` as a C-contiguous array of ``dtype`` with ``ndim`` dimensions ((n, 2) when 2)
+    and n rows; integers are range-checked before the cast, so that nothing wraps."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        raise _bad(f"Packing: {name} must be an array of numbers, got {value!r}") from None
+    to_int = np.dtype(dtype).kind == "i"
+    if a.size and (a.dtype.kind not in "iuf" or (to_int and a.dtype.kind == "f" and not np.all(
+            np.isfinite(a) & (a == np.round(a))))):
+        raise _bad(f"Packing: {name} must hold {'integers' if to_int else 'numbers'}, "
+                   f"got dtype {a.dtype}")
+    if ndim == 2 and a.size == 0:
+        a = a.reshape(0, 2)
+    if a.ndim != ndim or (ndim == 2 and a.shape[1] != 2):
+        want = "(N,)" if ndim == 1 else "(N, 2)"
+        raise _bad(f"Packing: {name} must have shape {want}, got {a.shape}")
+    if n is not None and a.shape[0] != n:
+        raise _bad(f"Packing: {name} has {a.shape[0]} rows but radii has {n}")
+    if to_int and a.size:
+        lo = np.iinfo(dtype).min if lo is None else lo
+        hi = np.iinfo(dtype).max if hi is None else hi
+        bad = np.flatnonzero((a < lo) | (a > hi)) if ndim == 1 else np.flatnonzero(((a < lo) | (a > hi)).any(axis=1))
+        if bad.size:
+            k = int(bad[0])
+            raise _bad(f"Packing: {name}[{k}] = {a[k].tolist()!r} is outside [{lo}, {hi}]", k)
+    return np.ascontiguousarray(a.astype(dtype, copy=False))
+
+
+def _check_rows(p: "Packing") -> None:
+    k = _validate.first_bad(~np.isfinite(p.centers).all(axis=1))
+    if k is not None:
+        raise _bad(f"Packing: centers[{k}] must be finite, got {p.centers[k].tolist()!r}", k)
+    k = _validate.first_bad(~(p.radii > 0) | ~np.isfinite(p.radii))
+    if k is not None:
+        raise _bad(f"Packing: radii[{k}] must be positive and finite, got {float(p.radii[k])!r}", k)
+    k = _validate.first_bad((p.stop_code < 0) | (p.stop_code >= len(STOP_REASONS)))
+    if k is not None:
+        raise _bad(f"Packing: stop_code[{k}] = {int(p.stop_code[k])} is not a stop code "
+                   f"(0..{len(STOP_REASONS) - 1}: {', '.join(STOP_REASONS)})", k)
+    s = p.supports
+    rows = np.arange(p.n)[:, None]
+    ok = ((s >= 0) & (s < rows)) | (s == FLOOR) | (s == NO_SUPPORT)
+    if p.walls:
+        ok |= (s == LEFT_WALL) | (s == RIGHT_WALL)
+    k = _validate.first_bad(~ok.all(axis=1))
+    if k is not None:
+        c = int(np.flatnonzero(~ok[k])[0])
+        walls = ", -2 left wall, -3 right wall" if p.walls else " (walls are off)"
+        raise _bad(f"Packing: supports[{k}, {c}] = {int(s[k, c])} points at nothing that exists "
+                   f"(allowed: an earlier disk 0..{k - 1}, -1 floor{walls}, -4 none)", k)
+    if p.draws is not None:
+        k = _validate.first_bad(~((p.draws >= 0) & (p.draws < 1)).all(axis=1))
+        if k is not None:
+            raise _bad(f"Packing: draws[{k}] must be uniforms in [0, 1), got {p.draws[k].tolist()!r}", k)
+
+
+def _check_params(params) -> dict:
+    if not isinstance(params, dict):
+        raise ValueError(f"Packing: params must be a dict, got {type(params).__name__}")
+    missing = [k for k in ("width", "walls", "theta", "cohesion", "gs") if k not in params]
+    if missing:
+        raise ValueError(f"Packing: params lacks {', '.join(repr(k) for k in missing)}")
+    try:
+        scene = check_scene(params["width"], params["theta"], params["cohesion"], params["gs"],
+                            params["walls"])
+    except ValueError as e:
+        raise ValueError(f"Packing: params: {e}") from None
+    return dict(params, **scene)
 
 
 def _jsonable(obj):
@@ -235,6 +393,46 @@ def check_drops(radii, x_drop, scene: dict, onto) -> tuple[np.ndarray, np.ndarra
     return r, x
 
 
+# Upper bounds on the peak memory per disk (measured with ru_maxrss at 2e6 disks: deposit 54
+# B, pack 105 B, including the resulting Packing), with a margin.
+ENGINE_BYTES_PER_DISK = 100
+PACK_BYTES_PER_DISK = ENGINE_BYTES_PER_DISK + 80
+MAX_DISKS = 2**31 - 2  # the engine's spatial index holds disk ids as int32
+
+
+def _available_memory() -> int:
+    """Bytes of memory available now (MemAvailable + free swap on Linux; else physical)."""
+    try:
+        with open("/proc/meminfo") as fh:
+            info = {ln.split(":")[0]: int(ln.split()[1]) * 1024 for ln in fh if ln.split()[1:]}
+        return info["MemAvailable"] + info.get("SwapFree", 0)
+    except (OSError, KeyError, ValueError, IndexError):
+        try:
+            return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        except (ValueError, OSError, AttributeError):  # pragma: no cover
+            return 1 << 62
+
+
+def check_disk_count(name: str, n: int, per_disk: int) -> None:
+    """Refuse a disk count the engine cannot index or this machine cannot hold."""
+    if n > MAX_DISKS:
+        raise ValueError(f"{name}: {n} disks is more than the engine can index ({MAX_DISKS})")
+    need, have = n * per_disk, _available_memory()
+    if need > have:
+        raise ValueError(f"{name} = {n} disks needs about {need / 2**30:.1f} GiB of memory; "
+                         f"{have / 2**30:.1f} GiB is available")
+
+
+def check_seed(seed):
+    """None, a non-negative integer, or a numpy Generator (used as is: it advances)."""
+    if seed is None or isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, None or a numpy.random.Generator, "
+                         f"got {seed!r}")
+    return int(seed)
+
+
 def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=True, onto=None,
             progress=None) -> Packing:
     """Deposit disks of the given radii, dropped in order at abscissae ``x_drop`` (SPEC section 3).
@@ -247,7 +445,11 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
     """
     scene = check_scene(width, theta, cohesion, gs, walls)
     r, x = check_drops(radii, x_drop, scene, onto)
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be a callable (called with the disks placed) or None, "
+                         f"got {progress!r}")
     base = onto if onto is not None else _empty(scene)
+    check_disk_count("radii", r.size + base.n, per_disk=ENGINE_BYTES_PER_DISK)
     centers, radii_all, code, supports, _ = _core.deposit(
         r, x, scene["width"], scene["theta"], scene["cohesion"], scene["gs"], scene["walls"],
         base.radii, base.centers, base.stop_code, base.supports, progress)
@@ -267,6 +469,8 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
     ``(lo, hi)`` is ``drop_window`` (default the whole box); with walls off, in ``[lo, hi]``.
     """
     n = _validate.integer("n", n, lo=0)
+    check_disk_count("n", n, per_disk=PACK_BYTES_PER_DISK)
+    seed = check_seed(seed)
     g = resolve(gradation)
     if r_max is None:
         if g.r_max is None:
@@ -283,7 +487,7 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
             raise ValueError(f"drop_window must be a pair (lo, hi), got {drop_window!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ValueError(f"drop_window must be finite with lo <= hi, got {drop_window!r}")
-    rng = np.random.default_rng(seed)
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     radii, a_size = g.sample(n, rng, r_max)
     a_drop = rng.random(n)
     if walls:
@@ -310,11 +514,17 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
     Radii are ``r_max * F^-1(A)``; ``r_max=None`` takes the gradation's own (the presets carry
     the paper's 0.04, 0.15, 0.08). The same seed gives the same packing, bit for bit.
     """
+    seed = check_seed(seed)
+    # a Generator: record its state before the draws, so the packing can be made again
+    # (``numpy.random.Generator(PCG64()).bit_generator.state = params["rng_state"]``)
+    rng_state = seed.bit_generator.state if isinstance(seed, np.random.Generator) else None
     radii, x, draws, g, r_max, window = draw(n, gradation, r_max=r_max, width=width, seed=seed,
                                              drop_window=drop_window, walls=walls)
     p = deposit(radii, x, width=width, theta=theta, cohesion=cohesion, gs=gs, walls=walls,
                 progress=progress)
-    p.params.update(gradation=g.name, r_max=r_max, seed=seed,
+    p.params.update(gradation=g.name, r_max=r_max, seed=None if rng_state else seed,
                     drop_window=None if drop_window is None else list(window))
+    if rng_state is not None:
+        p.params["rng_state"] = rng_state
     p.draws = draws
     return p

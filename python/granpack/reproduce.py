@@ -11,29 +11,11 @@ import numpy as np
 
 from . import frame, loads, measure, paper, plot
 from .gradation import Gradation
+from ._stats import interval, t_quantile  # noqa: F401 (t_quantile: public here)
 from .packing import atomic_path, pack
 
 LARGE_N, LARGE_WIDTH = 10_000, 10.0  # 100 times the disks in 100 times the area
 REPOSE_THETAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
-
-
-def t_quantile(p: float, dof: int) -> float:
-    """Student-t quantile (Cornish-Fisher expansion about the normal; ample for intervals)."""
-    from statistics import NormalDist
-
-    z = NormalDist().inv_cdf(p)
-    v = float(dof)
-    return z + (z**3 + z) / (4 * v) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2) + \
-        (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
-
-
-def interval(values) -> dict:
-    v = np.asarray([x for x in values if math.isfinite(x)])
-    k = v.size
-    mean = float(v.mean()) if k else math.nan
-    sd = float(v.std(ddof=1)) if k > 1 else math.nan
-    half = t_quantile(0.975, k - 1) * sd / math.sqrt(k) if k > 1 else math.nan
-    return {"mean": mean, "sd": sd, "lo": mean - half, "hi": mean + half, "k": int(k)}
 
 
 def _verdict(paper_value: float, iv: dict) -> str:

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from ._files import folder_lock
 from .packing import _jsonable, atomic_path, pack
 from .scene import Scene
 
@@ -38,11 +39,58 @@ def _frame_loads(spec: dict, packing):
     return [table[name] for name in spec["loads"]]
 
 
+def measure_stage(packing, spec: dict, contacts=None) -> tuple:
+    """The [measure] stage: (what measure.json holds, the fabric for the rose figure)."""
+    from . import measure
+
+    window = spec.get("window")
+    c = packing.contacts() if contacts is None else contacts
+    m = measure.summary(packing, window, c)
+    fab = measure.fabric(packing, c, bins=spec.get("bins", 18))
+    z = measure.coordination(packing, c)
+    detail = {**m, "window_rule": measure.WINDOW_RULE if window is None else "given",
+              "coordination_distribution": z["distribution"],
+              "fabric_tensor": fab["tensor"], "orientation_histogram": fab["histogram"],
+              "orientation_edges": fab["edges"]}
+    if spec.get("repose"):
+        detail["repose"] = measure.angle_of_repose(packing)
+    if packing.draws is not None:
+        rc = measure.random_check(packing.draws)
+        detail["random_check"] = {k: rc[k] for k in ("chi2", "dof", "p_value", "n")}
+    return detail, fab
+
+
+def frame_stage(packing, spec: dict):
+    """The [frame] stage: the FrameResult of the scene's frame table (runner and sweeps)."""
+    from . import frame
+
+    return frame.analyze(packing, G=spec["G"], nu=spec["nu"], P=spec["P"],
+                         loads=_frame_loads(spec, packing), supports=spec.get("supports", "fixed"),
+                         model=spec.get("model", "frame"), ordering=spec.get("ordering", "auto"))
+
+
+def check_stages(scene: Scene) -> None:
+    """What can be checked before the deposit runs (so that a bad scene writes nothing)."""
+    from . import measure
+
+    if scene.measure is not None and scene.measure.get("window") is not None:
+        try:
+            measure.check_window(scene.measure["window"])
+        except ValueError as e:
+            raise ValueError(f"scene {scene.source}: key 'measure.window': {e}") from None
+
+
 def run(scene: Scene, out, *, quiet: bool = False) -> dict:
-    """Run the scene's stages and write their files into ``out``; returns the summary."""
+    """Run the scene's stages and write their files into ``out``; returns the summary.
+
+    The folder is locked while the files are written: a second run into the same folder at
+    the same time is refused (ValueError) instead of mixing its files with this one's."""
     from tqdm.auto import tqdm
 
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {str(out)!r} exists and is not a folder")
+    check_stages(scene)
     timings = {}
     n = scene.pack["n"]
     bar = tqdm(total=n, unit="disk", desc=f"{scene.name}: deposit", disable=None if n >= 100_000 else True,
@@ -59,45 +107,28 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     finally:
         bar.close()
     timings["deposit"] = time.perf_counter() - t0
+    with folder_lock(out):
+        return _write(scene, packing, out, timings, quiet)
+
+
+def _write(scene: Scene, packing, out: Path, timings: dict, quiet: bool) -> dict:
     summary = {"scene": scene.name, "title": scene.title, "source": scene.source,
                **packing.summary(), "run_time_s": timings["deposit"], "granpack": __version__}
-    out.mkdir(parents=True, exist_ok=True)
     packing.save(out / "packing.csv")
     packing.save(out / "packing.npz")
 
     fab = None
     if scene.measure is not None:
-        from . import measure
-
         t0 = time.perf_counter()
-        window = scene.measure.get("window")
-        c = packing.contacts()
-        m = measure.summary(packing, window, c)
-        fab = measure.fabric(packing, c, bins=scene.measure.get("bins", 18))
-        z = measure.coordination(packing, c)
-        detail = {**m, "window_rule": measure.WINDOW_RULE if window is None else "given",
-                  "coordination_distribution": z["distribution"],
-                  "fabric_tensor": fab["tensor"], "orientation_histogram": fab["histogram"],
-                  "orientation_edges": fab["edges"]}
-        if scene.measure.get("repose"):
-            detail["repose"] = measure.angle_of_repose(packing)
-        if packing.draws is not None:
-            rc = measure.random_check(packing.draws)
-            detail["random_check"] = {k: rc[k] for k in ("chi2", "dof", "p_value", "n")}
+        detail, fab = measure_stage(packing, scene.measure)
         _write_json(out / "measure.json", detail)
         timings["measure"] = time.perf_counter() - t0
         summary["measure"] = {k: v for k, v in detail.items() if np.isscalar(v) or k == "repose"}
 
     result = None
     if scene.frame is not None:
-        from . import frame
-
         t0 = time.perf_counter()
-        spec = scene.frame
-        result = frame.analyze(packing, G=spec["G"], nu=spec["nu"], P=spec["P"],
-                               loads=_frame_loads(spec, packing),
-                               supports=spec.get("supports", "fixed"),
-                               model=spec.get("model", "frame"), ordering=spec.get("ordering", "auto"))
+        result = frame_stage(packing, scene.frame)
         kind = np.where(result.j >= 0, "disk", np.where(result.j == -1, "floor", "wall"))
         with atomic_path(out / "members.csv") as tmp, open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)

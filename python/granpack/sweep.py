@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from . import scene as scenes
-from .packing import atomic_path
+from ._files import folder_lock
+from .packing import _jsonable, atomic_path
 
 RESULT_COLUMNS = ("n", "height", "e", "porosity", "z", "z_without_rattlers", "rattler_fraction",
                   "anisotropy", "stop_floor", "stop_wall", "stop_perched", "stop_cradled",
@@ -58,8 +59,14 @@ def _label(value):
     return value if isinstance(value, (int, float, str, bool)) else json.dumps(value, sort_keys=True)
 
 
-def task_id(params: dict) -> str:
-    return hashlib.sha1(json.dumps(params, sort_keys=True).encode()).hexdigest()[:16]
+def _canonical(data) -> str:
+    return json.dumps(_jsonable(data), sort_keys=True, default=repr)
+
+
+def task_id(base: dict, params: dict) -> str:
+    """The key of one task: a hash of its whole scene (the base with the task's axis values and
+    seed applied), so that a changed base scene never matches rows of the old one."""
+    return hashlib.sha1(_canonical(_apply(base, params)).encode()).hexdigest()[:16]
 
 
 def _apply(base: dict, params: dict) -> dict:
@@ -75,6 +82,8 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
     for key in data:
         if key not in allowed:
             raise ValueError(f"sweep {source}: unknown key {key!r} (allowed: {', '.join(sorted(allowed))})")
+    if not isinstance(data, dict):
+        raise ValueError(f"sweep {source}: must be a table (dict), got {type(data).__name__}")
     if ("scene" in data) == ("base" in data):
         raise ValueError(f"sweep {source}: give exactly one of 'scene' (a file) or 'base' (a table)")
     if "scene" in data:
@@ -86,12 +95,25 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
         base = scenes.read_toml(path, "scene")
     else:
         base = data["base"]
+        if not isinstance(base, dict):
+            raise ValueError(f"sweep {source}: key 'base' must be a table of scene sections, got "
+                             f"{base!r}")
+    if "scene" in data and not isinstance(data["scene"], (str, os.PathLike)):
+        raise ValueError(f"sweep {source}: key 'scene' must be a file name, got {data['scene']!r}")
+    if not isinstance(data.get("axes", {}), dict):
+        raise ValueError(f"sweep {source}: key 'axes' must be a table of 'section.key' = [values], "
+                         f"got {data['axes']!r}")
+    if "name" in data and not isinstance(data["name"], str):
+        raise ValueError(f"sweep {source}: key 'name' must be a string, got {data['name']!r}")
     seeds = data.get("seeds", 1)
     if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1:
         seeds = list(range(seeds))
-    if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)):
+    if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool)
+                                                      and s >= 0 for s in seeds)):
         raise ValueError(f"sweep {source}: key 'seeds' must be a positive integer or a non-empty "
-                         f"list of integers, got {data.get('seeds')!r}")
+                         f"list of non-negative integers, got {data.get('seeds')!r}")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"sweep {source}: key 'seeds' repeats a seed: {seeds!r}")
     axes = {}
     for path, values in data.get("axes", {}).items():
         section, _, key = path.partition(".")
@@ -124,25 +146,22 @@ def load(path) -> Sweep:
 
 
 def run_task(base: dict, params: dict) -> dict:
-    """One task, on a worker: build the packing, run the scene's stages, return scalars."""
-    from . import frame as frame_mod, measure
+    """One task, on a worker: build the packing, run the scene's stages (the runner's own
+    stage code), return scalars."""
     from .packing import pack
-    from .runner import _frame_loads
+    from .runner import check_stages, frame_stage, measure_stage
 
-    row = {"task": task_id(params), **{k: _label(v) for k, v in params.items()}, "error": ""}
+    row = {"task": task_id(base, params), **{k: _label(v) for k, v in params.items()}, "error": ""}
     try:
         t0 = time.perf_counter()
         sc = scenes.from_dict(_apply(base, params), "<sweep task>")
+        check_stages(sc)
         p = pack(**sc.pack)
         row["run_time_s"] = time.perf_counter() - t0
-        window = (sc.measure or {}).get("window")
-        row.update({k: v for k, v in measure.summary(p, window).items() if np.isscalar(v)})
+        detail, _ = measure_stage(p, sc.measure or {})  # a sweep always measures
+        row.update({k: v for k, v in detail.items() if np.isscalar(v)})
         if sc.frame is not None:
-            spec = sc.frame
-            res = frame_mod.analyze(p, G=spec["G"], nu=spec["nu"], P=spec["P"],
-                                    loads=_frame_loads(spec, p), supports=spec.get("supports", "fixed"),
-                                    model=spec.get("model", "frame"))
-            for k, v in res.summary().items():
+            for k, v in frame_stage(p, sc.frame).summary().items():
                 if np.isscalar(v):
                     row[f"frame_{k}"] = v
         row["run_time_s"] = time.perf_counter() - t0
@@ -179,20 +198,74 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
     LocalCluster of ``workers`` processes (default: the cores). ``out``: a folder for rows,
     tables and figures (and for resuming); None keeps everything in memory. ``chunk``: tasks
     per Dask task (default: enough for about 20 chunks per worker, at most 50 tasks)."""
+    sweep = spec if isinstance(spec, Sweep) else (load(spec) if isinstance(spec, (str, Path))
+                                                  else from_dict(spec))
+    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1):
+        raise ValueError(f"chunk must be a positive integer or None, got {chunk!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers must be a positive integer or None, got {workers!r}")
+    if out is None:
+        return _run(sweep, client, None, workers, progress, chunk)
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"out {str(out)!r} exists and is not a folder")
+    with folder_lock(out, "sweep out"):
+        return _run(sweep, client, out, workers, progress, chunk)
+
+
+def _spec_record(sweep: Sweep) -> dict:
+    return json.loads(_canonical({"name": sweep.name, "base": sweep.base, "axes": sweep.axes,
+                                  "seeds": sweep.seeds}))
+
+
+def _diff(old, new, path="") -> list:
+    """The keys where two nested dicts differ, as 'a.b: old -> new'."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        out = []
+        for k in sorted(set(old) | set(new)):
+            out += _diff(old.get(k, "<absent>"), new.get(k, "<absent>"), f"{path}.{k}" if path else k)
+        return out
+    return [] if old == new else [f"{path}: {old!r} -> {new!r}"]
+
+
+def _resume(sweep: Sweep, out: Path, ids: list) -> dict:
+    """The finished rows in ``out`` that belong to this sweep. A folder holding another sweep
+    (its base scene differs, or rows that no task of this sweep has) is refused, naming what
+    changed: its rows would otherwise be mixed with this sweep's."""
+    record, rows_path = out / "sweep.json", out / "rows.jsonl"
+    rows = _read_rows(rows_path)
+    spec = _spec_record(sweep)
+    if record.is_file():
+        try:
+            old = json.loads(record.read_text(encoding="utf-8"))
+            old_base = old["base"]
+        except (ValueError, KeyError, TypeError, UnicodeDecodeError):
+            raise ValueError(f"sweep out folder {str(out)!r}: {record.name} is damaged; remove "
+                             "the folder or choose another --out") from None
+        changed = _diff(old_base, spec["base"], "base")
+        if changed:
+            raise ValueError(f"sweep out folder {str(out)!r} holds a sweep of a different base "
+                             f"scene ({'; '.join(changed[:5])}): refusing to resume; choose "
+                             "another --out or remove the folder to start again")
+    known = set(ids)
+    foreign = [r for r in rows if r.get("task") not in known]
+    if foreign and not record.is_file():
+        raise ValueError(f"sweep out folder {str(out)!r}: rows.jsonl holds {len(foreign)} rows "
+                         "that no task of this sweep has (written by another sweep, or by an "
+                         "older granpack): choose another --out or remove the folder")
+    with atomic_path(record) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        json.dump(spec, fh, indent=1)
+    return {r["task"]: r for r in rows if r.get("task") in known and not r.get("error")}
+
+
+def _run(sweep: Sweep, client, out, workers, progress, chunk):
     import pandas as pd
     from dask.distributed import Client, LocalCluster, as_completed
     from tqdm.auto import tqdm
 
-    sweep = spec if isinstance(spec, Sweep) else (load(spec) if isinstance(spec, (str, Path))
-                                                  else from_dict(spec))
-    out = None if out is None else Path(out)
-    done = {}
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        for row in _read_rows(out / "rows.jsonl"):
-            if not row.get("error"):
-                done[row["task"]] = row
-    todo = [t for t in sweep.tasks if task_id(t) not in done]
+    ids = [task_id(sweep.base, t) for t in sweep.tasks]
+    done = _resume(sweep, out, ids) if out is not None else {}
+    todo = [t for t, i in zip(sweep.tasks, ids) if i not in done]
     own = client is None
     cluster = None
     if own and todo:
@@ -201,14 +274,12 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
                                dashboard_address=":0")
         client = Client(cluster)
     rows = dict(done)
-    sink = open(out / "rows.jsonl", "a") if out is not None else None
+    sink = open(out / "rows.jsonl", "a", encoding="utf-8") if out is not None else None
     futures = []
     try:
         if todo:
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = chunk or max(1, min(50, len(todo) // (20 * n_workers)))
-            if not (isinstance(size, int) and size >= 1):
-                raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
             # the base scene is a small dict: it travels with each chunk (keys unique per run)
             futures = [client.submit(run_chunk, sweep.base, todo[k:k + size], pure=False)
                        for k in range(0, len(todo), size)]
@@ -237,7 +308,7 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
             client.close()
             if cluster is not None:
                 cluster.close()
-    order = {task_id(t): k for k, t in enumerate(sweep.tasks)}
+    order = {i: k for k, i in enumerate(ids)}
     frame = pd.DataFrame(sorted(rows.values(), key=lambda r: order.get(r["task"], 1 << 60)))
     return frame.drop(columns=[c for c in ("traceback",) if c in frame.columns])
 
@@ -246,7 +317,7 @@ def summarize(df, axes) -> "object":
     """Group over seeds: mean, sd, 95 % interval and count of every result column."""
     import pandas as pd
 
-    from .reproduce import t_quantile
+    from ._stats import t_quantile
 
     ok = df[df["error"] == ""] if "error" in df else df
     keys = [a for a in axes if a in ok.columns]
@@ -273,7 +344,7 @@ def _write_tables(sweep: Sweep, rows: list, out: Path) -> None:
 
     if not rows:
         return
-    order = {task_id(t): k for k, t in enumerate(sweep.tasks)}
+    order = {task_id(sweep.base, t): k for k, t in enumerate(sweep.tasks)}
     df = pd.DataFrame(sorted(rows, key=lambda r: order.get(r["task"], 1 << 60)))
     df = df.drop(columns=[c for c in ("traceback",) if c in df.columns])
     with atomic_path(out / "results.csv") as tmp:
