@@ -41,13 +41,31 @@ def test_empty_and_zero(tmp_path):
         granpack.frame.analyze(p, G=1.0, nu=0.3, P=1.0)
 
 
-def test_drop_window_and_no_walls():
-    p = granpack.pack(500, "S", r_max=0.01, seed=0, drop_window=(0.45, 0.55), theta=0.4)
-    assert p.params["drop_window"] == [0.45, 0.55]
-    floor = p.stop == "floor"
-    assert np.all(p.draws[:, 1] < 1) and floor.any()
-    q = granpack.deposit([0.1], [-5.0], walls=False)  # any abscissa on an open floor
-    np.testing.assert_allclose(q.centers, [[-5.0, 0.1]])
+@pytest.mark.parametrize("walls", [True, False])
+def test_drops_land_in_the_drop_window(walls):
+    lo, hi = 0.45, 0.55
+    p = granpack.pack(500, "G", r_max=0.02, seed=0, drop_window=(lo, hi), theta=0.4, walls=walls)
+    assert p.params["drop_window"] == [lo, hi]
+    radii, x, draws, *_ = granpack.packing.draw(500, "G", r_max=0.02, seed=0, drop_window=(lo, hi),
+                                                walls=walls)
+    np.testing.assert_array_equal(radii, p.radii)
+    np.testing.assert_array_equal(draws, p.draws)
+    # every drop is the drawn uniform mapped onto [max(lo, r), min(hi, width - r)] (SPEC 2)
+    x_lo, x_hi = (np.maximum(lo, radii), np.minimum(hi, 1 - radii)) if walls else (lo, hi)
+    np.testing.assert_array_equal(x, x_lo + draws[:, 1] * (x_hi - x_lo))
+    assert np.all((x >= lo) & (x <= hi))
+    # the packing is the deposit of exactly these drops; the first disk falls straight down
+    assert granpack.deposit(radii, x, theta=0.4, walls=walls) == p
+    assert p.centers[0, 0] == x[0] and p.centers[0, 1] == p.radii[0]
+    # and the draws themselves are the generator's: sizes first, then drops
+    u = np.random.default_rng(0).random(1000)
+    np.testing.assert_array_equal(draws[:, 0], u[:500])
+    np.testing.assert_array_equal(draws[:, 1], u[500:])
+
+
+def test_open_floor_takes_any_abscissa():
+    q = granpack.deposit([0.1], [-5.0], walls=False)
+    np.testing.assert_array_equal(q.centers, [[-5.0, 0.1]])
 
 
 def test_progress_callback():
@@ -97,10 +115,34 @@ def test_bad_deposit_input(deposit, kwargs, match):
     ((10, "S"), dict(drop_window=5), r"drop_window must be a pair"),
     ((10, "S"), dict(theta=2.0), "theta must be <"),
     ((10, "S"), dict(cohesion=-1.0), "cohesion must be >= 0"),
+    ((10**9, "S"), dict(r_max=1e-6), r"n = 1000000000 disks needs about 16\d.\d GiB of memory"),
+    ((2**31, "S"), dict(r_max=1e-6), "n: 2147483648 disks is more than the engine can index"),
+    ((10, "S"), dict(seed=-1), "seed must be a non-negative integer, None or a numpy.random.Generator, got -1"),
+    ((10, "S"), dict(seed=1.5), "seed must be a non-negative integer.*got 1.5"),
+    ((10, "S"), dict(seed="abc"), "seed must be a non-negative integer.*got 'abc'"),
+    ((10, "S"), dict(seed=True), "seed must be a non-negative integer.*got True"),
+    ((10, "S"), dict(seed=[1, 2]), r"seed must be .*got \[1, 2\]"),
+    ((10, "S"), dict(progress=42), "progress must be a callable .* or None, got 42"),
 ])
 def test_bad_pack_input(args, kwargs, match):
     with pytest.raises(ValueError, match=match):
         granpack.pack(*args, **kwargs)
+
+
+def test_bad_deposit_progress_and_size():
+    with pytest.raises(ValueError, match="progress must be a callable"):
+        granpack.deposit([0.1], [0.5], progress="yes")
+    big = np.zeros(0)
+    with pytest.raises(ValueError, match="radii: 3000000000 disks is more than the engine can index"):
+        granpack.packing.check_disk_count("radii", 3 * 10**9, granpack.packing.ENGINE_BYTES_PER_DISK)
+    assert big.size == 0
+
+
+def test_mixture_of_huge_ratios_is_an_even_split():
+    g = granpack.Gradation.mixture([0.04, 0.08], [1e308, 1e308])
+    np.testing.assert_array_equal(g.fractions, [0.0, 0.0, 0.5, 0.5, 1.0])
+    tiny = granpack.Gradation.mixture([0.04, 0.08], [5e-324, 5e-324])
+    np.testing.assert_array_equal(tiny.fractions, g.fractions)
 
 
 def test_bad_onto_and_files(tmp_path):

@@ -161,9 +161,8 @@ def test_reproduce_rejects_bad_seeds(tmp_path, capsys):
 
 
 def test_examples_match_the_paper_table():
-    import tomllib
-
     from granpack import paper
+    from granpack.scene import tomllib  # tomllib, or tomli before Python 3.11
 
     for key, spec in paper.FIG9.items():
         data = tomllib.loads((EXAMPLES / f"fig9{key}.toml").read_text())["pack"]

@@ -27,12 +27,15 @@ def hexagonal(rows, cols, r):
 def test_disk_rectangle_area_simple_cases():
     c, r = np.array([[0.0, 0.0]]), np.array([1.0])
     area = lambda *w: float(measure.disk_rectangle_area(c, r, *w)[0])  # noqa: E731
-    assert area(-2, 2, -2, 2) == pytest.approx(math.pi)
-    assert area(0, 2, -2, 2) == pytest.approx(math.pi / 2)
-    assert area(0, 2, 0, 2) == pytest.approx(math.pi / 4)
+    assert area(-2, 2, -2, 2) == pytest.approx(math.pi, rel=1e-15)
+    assert area(0, 2, -2, 2) == pytest.approx(math.pi / 2, rel=1e-15)
+    assert area(0, 2, 0, 2) == pytest.approx(math.pi / 4, rel=1e-15)
     assert area(2, 3, -1, 1) == 0.0
     # a band |y| <= 0.5: 2 * (segment-free strip) = 2 (0.5 sqrt(0.75) + asin(0.5))
-    assert area(-2, 2, -0.5, 0.5) == pytest.approx(2 * (0.5 * math.sqrt(0.75) + math.asin(0.5)))
+    assert area(-2, 2, -0.5, 0.5) == pytest.approx(2 * (0.5 * math.sqrt(0.75) + math.asin(0.5)), rel=1e-14)
+    # a corner square [0, 0.5]^2 inside the disk: 0.25; a cap y >= 0.5: acos(0.5) - 0.5 sqrt(0.75)
+    assert area(0, 0.5, 0, 0.5) == pytest.approx(0.25, rel=1e-14)
+    assert area(-2, 2, 0.5, 2) == pytest.approx(math.acos(0.5) - 0.5 * math.sqrt(0.75), rel=1e-13)
 
 
 def test_disk_rectangle_area_against_monte_carlo():
@@ -61,7 +64,7 @@ def test_void_ratio_of_a_hexagonal_packing():
     window = (x0, x0 + 6 * r, y0, y0 + 3 * 2 * math.sqrt(3) * r)
     v = measure.void_ratio(p, window)
     assert v["e"] == pytest.approx(2 * math.sqrt(3) / math.pi - 1, rel=1e-12)
-    assert v["porosity"] == pytest.approx(v["e"] / (1 + v["e"]))
+    assert v["porosity"] == pytest.approx(1 - math.pi / (2 * math.sqrt(3)), rel=1e-12)
 
 
 def test_default_window_rule():
@@ -69,7 +72,7 @@ def test_default_window_rule():
     x0, x1, y0, y1 = measure.default_window(p)
     _, h = measure.surface_profile(p)
     assert (x0, x1, y0) == (0.0, 1.0, 0.0)
-    assert y1 == pytest.approx(np.median(h) - 4 * 0.02)
+    assert y1 == pytest.approx(np.median(h) - 4 * 0.02, rel=1e-15)
     assert measure.void_ratio(p)["window"] == (x0, x1, y0, y1)
     with pytest.raises(ValueError, match="too thin"):
         measure.void_ratio(granpack.pack(3, "S", seed=0))
@@ -106,8 +109,8 @@ def test_hexagonal_coordination_and_isotropic_fabric():
 def test_column_fabric_is_vertical():
     p = granpack.deposit([0.05] * 10, [0.5] * 10)
     f = measure.fabric(p)
-    assert f["anisotropy"] == pytest.approx(2.0)  # Rothenburg-Bathurst a: 2 when all aligned
-    assert f["direction"] == pytest.approx(math.pi / 2)
+    assert f["anisotropy"] == pytest.approx(2.0, rel=1e-15)  # Rothenburg-Bathurst a: 2 when all aligned
+    assert f["direction"] == pytest.approx(math.pi / 2, rel=1e-15)
 
 
 def test_rattlers_cascade():
@@ -118,15 +121,104 @@ def test_rattlers_cascade():
     rat = measure.rattlers(p)
     assert rat.tolist() == [False, False, False, True, True]
     z = measure.coordination(p)
-    assert z["rattler_fraction"] == pytest.approx(0.4)
+    assert z["rattler_fraction"] == 0.4
 
 
-def test_stop_fractions_and_summary():
+def brute_force_pairs(p, rel=1e-9):
+    """Touching disk pairs by checking every pair (no index, no package code)."""
+    c, r = p.centers, p.radii
+    i, j = np.triu_indices(p.n, 1)
+    gap = np.hypot(c[j, 0] - c[i, 0], c[j, 1] - c[i, 1]) - r[i] - r[j]
+    touch = gap <= rel * (r[i] + r[j])
+    return i[touch], j[touch]
+
+
+def test_summary_against_closed_forms_and_brute_force():
+    r = 0.05
+    p = hexagonal(12, 10, r)
+    x0, y0 = 3 * r, r
+    window = (x0, x0 + 6 * r, y0, y0 + 3 * 2 * math.sqrt(3) * r)
+    s = measure.summary(p, window)
+    assert s["e"] == pytest.approx(2 * math.sqrt(3) / math.pi - 1, rel=1e-12)
+    assert s["porosity"] == pytest.approx(1 - math.pi / (2 * math.sqrt(3)), rel=1e-12)
+    assert s["height"] == pytest.approx(2 * r + 11 * math.sqrt(3) * r, rel=1e-15)
+    i, j = brute_force_pairs(p)
+    # hexagonal block of 12 rows x 10: 9 contacts in each row, 19 between consecutive rows
+    assert len(i) == 12 * 9 + 11 * 19
+    assert s["z"] == pytest.approx(2 * len(i) / p.n, rel=1e-15)
+    # fabric from the brute-force normals: F = <n n>, a = 2 (F1 - F2)
+    d = p.centers[j] - p.centers[i]
+    nrm = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    w = np.linalg.eigvalsh(nrm.T @ nrm / len(nrm))
+    assert s["anisotropy"] == pytest.approx(2 * (w[1] - w[0]), rel=1e-9, abs=1e-12)
+    assert s["stop_floor"] == 1.0 and s["stop_perched"] == 0.0  # hand_packing: all code 0
+
+
+def test_stop_fractions_are_the_counts():
     p = granpack.pack(400, "M", theta=0.4, seed=1)
     s = measure.summary(p)
-    assert sum(v for k, v in s.items() if k.startswith("stop_")) == pytest.approx(1.0)
-    for key in ("e", "porosity", "z", "z_without_rattlers", "anisotropy", "height"):
-        assert math.isfinite(s[key])
+    for k, name in enumerate(granpack.STOP_REASONS):
+        assert s[f"stop_{name}"] == np.count_nonzero(p.stop_code == k) / 400
+    assert s["n"] == 400 and s["height"] == float((p.centers[:, 1] + p.radii).max())
+
+
+@pytest.mark.parametrize("window,match", [
+    ((0, 1, 0.5, 0.2), "window must have x1 > x0 and y1 > y0"),
+    ((1, 0, 0, 1), "window must have x1 > x0"),
+    ((0, 1, math.nan, 1), "window must be finite"),
+    ((0, math.inf, 0, 1), "window must be finite"),
+    ((0, 1, 0), r"window must be \(x0, x1, y0, y1\)"),
+    ((-1e308, 1e308, 0, 1e308), "area beyond double precision"),
+    ((5, 6, 5, 6), "holds no solid"),
+])
+def test_summary_refuses_bad_windows(window, match):
+    """No NaN fallback: a bad window is an error, not e = NaN."""
+    p = granpack.pack(300, "S", r_max=0.02, seed=0)
+    with pytest.raises(ValueError, match=match):
+        measure.summary(p, window)
+    with pytest.raises(ValueError, match="too thin"):
+        measure.summary(granpack.pack(3, "S", seed=0))
+
+
+def test_scene_with_a_bad_window_fails_before_writing(tmp_path, capsys):
+    from granpack import cli
+
+    scene = tmp_path / "w.toml"
+    out = tmp_path / "o"
+    for window in ("[0.0, 1.0, 0.5, 0.2]", "[0.0, nan, 0.0, 1.0]"):
+        scene.write_text(f"[pack]\nn = 50\n[measure]\nwindow = {window}\n")
+        assert cli.main(["run", str(scene), "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert "measure.window" in err and "w.toml" in err
+        assert not out.exists()
+
+
+@pytest.mark.parametrize("radii,match", [
+    ([0.1, math.nan, 0.2], r"radii\[1\] must be positive and finite, got nan"),
+    ([0.1, -0.2, 0.2], r"radii\[1\] must be positive and finite, got -0.2"),
+    ([0.0, 0.1], r"radii\[0\] must be positive"),
+    ([0.1, math.inf], r"radii\[1\] must be positive and finite, got inf"),
+    ([], "radii is empty"),
+])
+def test_stats_of_radii_refuses_bad_radii(radii, match):
+    from granpack.gradation import stats_of_radii
+
+    for basis in ("mass", "number"):
+        with pytest.raises(ValueError, match=match):
+            stats_of_radii(radii, basis)
+
+
+def test_stats_of_radii_by_hand():
+    from granpack.gradation import stats_of_radii
+
+    # ten disks of radius 1..10: by number D10 is the first diameter (10 % of the disks) ...
+    s = stats_of_radii(np.arange(1.0, 11.0), "number")
+    assert (s["D10"], s["D30"], s["D50"], s["D60"]) == (2.0, 6.0, 10.0, 12.0)
+    # ... by mass (r^2, total 385): cumulative 1, 5, 14, 30, 55, 91, 140, 204, 285, 385
+    s = stats_of_radii(np.arange(1.0, 11.0), "mass")
+    assert (s["D10"], s["D30"], s["D50"], s["D60"]) == (10.0, 14.0, 16.0, 18.0)
+    huge = stats_of_radii(np.array([1.0, 2.0, 3.0]) * 1e200, "mass")  # r^2 would overflow
+    assert huge["D50"] == 6e200
 
 
 # -- surface and repose ------------------------------------------------------------------------
@@ -156,3 +248,6 @@ def test_random_check_against_scipy():
     assert skewed["p_value"] < 1e-6
     with pytest.raises(ValueError, match="draws is empty"):
         measure.random_check([])
+    for bad in (math.nan, 1.0, -0.1):
+        with pytest.raises(ValueError, match=r"draws\[2\] = .* is not a uniform draw in \[0, 1\)"):
+            measure.random_check([0.1, 0.2, bad])

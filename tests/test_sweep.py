@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+import granpack
 from granpack import cli, sweep
 
 SPEC = {"name": "small", "base": {"pack": {"n": 150, "gradation": "S", "r_max": 0.03},
@@ -167,3 +168,100 @@ def test_ctrl_c_keeps_the_finished_rows(tmp_path):
     kept = len(rows.read_text().splitlines())
     assert 10 <= kept < 800
     assert len((out / "results.csv").read_text().splitlines()) == kept + 1
+
+
+def test_changed_base_scene_is_refused_not_resumed(local_client, tmp_path):
+    """Resume keys on the whole task: rows of a base scene with n = 50 are never reported for a
+    sweep whose base has n = 200."""
+    spec = dict(SPEC, base={"pack": {"n": 50, "gradation": "S", "r_max": 0.03}, "measure": {}},
+                axes={"pack.theta": [0.0, 0.4]}, seeds=2)
+    first = sweep.run(spec, local_client, out=tmp_path, progress=False)
+    assert first["n"].eq(50).all()
+    bigger = dict(spec, base={"pack": {"n": 200, "gradation": "S", "r_max": 0.03}, "measure": {}})
+    with pytest.raises(ValueError, match=r"different base scene \(base.pack.n: 50 -> 200\): refusing to resume"):
+        sweep.run(bigger, local_client, out=tmp_path, progress=False)
+    fresh = sweep.run(bigger, local_client, out=tmp_path / "new", progress=False)
+    assert fresh["n"].eq(200).all()
+    # same base, one more seed: the old rows are reused, the new seed computed
+    more = sweep.run(dict(spec, seeds=3), local_client, out=tmp_path, progress=False)
+    assert len(more) == 6 and more["n"].eq(50).all()
+    by_task = more.set_index("task")
+    for row in first.to_dict("records"):
+        assert by_task.loc[row["task"], "run_time_s"] == row["run_time_s"]
+    # and the tables hold this sweep's tasks only
+    import pandas as pd
+
+    assert len(pd.read_csv(tmp_path / "results.csv")) == 6
+    # task keys differ whenever the scene does, even with equal axis values and seed
+    s50, s200 = sweep.from_dict(spec), sweep.from_dict(bigger)
+    assert sweep.task_id(s50.base, s50.tasks[0]) != sweep.task_id(s200.base, s200.tasks[0])
+
+
+def test_rows_of_an_unknown_sweep_are_refused(local_client, tmp_path):
+    (tmp_path / "rows.jsonl").write_text(json.dumps({"task": "0123456789abcdef", "error": ""}) + "\n")
+    with pytest.raises(ValueError, match="rows.jsonl holds 1 rows that no task of this sweep has"):
+        sweep.run(SPEC, local_client, out=tmp_path, progress=False)
+
+
+def test_frame_axes_reach_the_frame_stage(local_client):
+    """The sweep runs the runner's frame stage: every frame key, ordering included, is used."""
+    from granpack import frame, runner, scene
+
+    spec = {"name": "ord", "seeds": [1],
+            "base": {"pack": {"n": 300, "gradation": "G", "theta": 0.4},
+                     "frame": {"G": 1e6, "nu": 0.3, "P": 0.01}},
+            "axes": {"frame.ordering": ["natural", "nd", "amd"]}}
+    df = sweep.run(spec, local_client, progress=False)
+    assert (df["error"] == "").all()
+    nnz = df.set_index("frame.ordering")["frame_factor_nonzeros"]
+    assert len(set(nnz)) == 3  # three orderings, three different factors
+    for ordering in ("natural", "nd", "amd"):
+        sc = scene.from_dict(sweep._apply(spec["base"], {"frame.ordering": ordering, "pack.seed": 1}))
+        p = granpack.pack(**sc.pack)
+        assert nnz[ordering] == frame.analyze(p, G=1e6, nu=0.3, P=0.01, ordering=ordering).factor_nonzeros
+        assert nnz[ordering] == runner.frame_stage(p, sc.frame).factor_nonzeros
+    with pytest.raises(ValueError, match="key 'frame.ordering' must be one of"):
+        sweep.from_dict(dict(spec, axes={"frame.ordering": ["natural", "sideways"]}))
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(chunk=0), "chunk must be a positive integer or None, got 0"),
+    (dict(chunk=-2), "chunk must be a positive integer"),
+    (dict(chunk=1.5), "chunk must be a positive integer"),
+    (dict(chunk=True), "chunk must be a positive integer"),
+    (dict(workers=0), "workers must be a positive integer or None, got 0"),
+])
+def test_bad_run_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.run(SPEC, progress=False, **kwargs)
+
+
+@pytest.mark.parametrize("data,match", [
+    (dict(SPEC, base=5), "key 'base' must be a table"),
+    (dict(SPEC, base=[1, 2]), "key 'base' must be a table"),
+    (dict(SPEC, axes=[1, 2]), "key 'axes' must be a table"),
+    (dict(SPEC, axes="pack.theta"), "key 'axes' must be a table"),
+    (dict(SPEC, seeds=[-1, 2]), "list of non-negative integers"),
+    (dict(SPEC, seeds=[1, 1]), "repeats a seed"),
+    (dict(SPEC, name=3), "key 'name' must be a string"),
+    ({"name": "x", "scene": 5}, "key 'scene' must be a file name"),
+])
+def test_bad_sweep_tables(data, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.from_dict(data)
+
+
+def test_sweep_file_that_is_not_utf8(tmp_path, capsys):
+    f = tmp_path / "latin1.toml"
+    f.write_bytes('name = "caf\xe9"\n[base.pack]\nn = 10\n'.encode("latin-1"))
+    assert cli.main(["sweep", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "latin1.toml" in err and "not a UTF-8 text file" in err
+
+
+def test_two_sweeps_into_one_folder_are_refused(tmp_path):
+    from granpack._files import folder_lock
+
+    with folder_lock(tmp_path / "o"):  # as if another sweep were running there
+        with pytest.raises(ValueError, match="sweep out folder .* is in use by another granpack run"):
+            sweep.run(SPEC, out=tmp_path / "o", progress=False)

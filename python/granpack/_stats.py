@@ -26,7 +26,7 @@ def _t_two_sided(theta: float, dof: int) -> float:
     return 2 / math.pi * (theta + s * total)
 
 
-@functools.lru_cache(maxsize=1024)
+@functools.lru_cache(maxsize=1024, typed=True)
 def t_quantile(p: float, dof: int) -> float:
     """The p-quantile of Student's t with ``dof`` degrees of freedom (dof a positive integer)."""
     if isinstance(dof, bool) or not isinstance(dof, int) or dof < 1:

@@ -91,7 +91,7 @@ class Gradation:
                              f"{dia.size} and {w.size}")
         if not (np.all(np.isfinite(dia)) and np.all(dia > 0)):
             raise ValueError(f"diameters must be positive, got {dia}")
-        if not (np.all(np.isfinite(w)) and np.all(w >= 0) and w.sum() > 0):
+        if not (np.all(np.isfinite(w)) and np.all(w >= 0) and w.max() > 0):
             raise ValueError(f"ratio must be non-negative with a positive sum, got {w}")
         order = np.argsort(dia)
         w = w / w.max()  # first: a sum of ratios near 1e308 would overflow
@@ -153,7 +153,7 @@ class Gradation:
         w = wn if basis == "number" else self._piece_mass(kind, d0, d1, wn)
         cum = np.concatenate([[0.0], np.cumsum(w)])
         cum[-1] = 1.0
-        k = np.clip(np.searchsorted(cum, p, side="right") - 1, 0, w.size - 1)
+        k = np.clip(np.searchsorted(cum, p, side="left") - 1, 0, w.size - 1)  # F(d) >= p
         t = np.clip((p - cum[k]) / w[k], 0.0, 1.0)
         a, b, kk = d0[k], d1[k], kind[k]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -200,7 +200,7 @@ class Gradation:
 def _d_values(dp: dict) -> dict:
     out = {f"D{p}": v for p, v in dp.items()}
     out["Cu"] = dp[60] / dp[10]
-    out["Cc"] = dp[30] ** 2 / (dp[10] * dp[60])
+    out["Cc"] = (dp[30] / dp[10]) * (dp[30] / dp[60])  # D30^2 / (D10 D60), without overflow
     return out
 
 

@@ -183,7 +183,8 @@ def _count(params: dict, rows: int, what: str) -> None:
 
 
 def _load_npz(cls, path: Path) -> "Packing":
-    with np.load(path, allow_pickle=False) as z:
+    # our own file object: np.load leaks its own when a cut zip makes NpzFile fail
+    with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as z:
         missing = [k for k in _NPZ_KEYS if k not in z.files]
         if missing:
             raise _FileError(f"missing array(s) {', '.join(missing)} (has {', '.join(z.files)})")
@@ -192,7 +193,8 @@ def _load_npz(cls, path: Path) -> "Packing":
         raise _FileError(f"'params' must be a JSON string, got an array of {arrays['params'].dtype} "
                          f"with shape {arrays['params'].shape}")
     params = _params_from_json(str(arrays["params"]))
-    _count(params, int(arrays["radii"].size) if arrays["radii"].ndim == 1 else -1, "radii")
+    if arrays["radii"].ndim == 1:
+        _count(params, int(arrays["radii"].size), "radii")
     try:
         return cls(arrays["centers"], arrays["radii"], arrays["stop_code"], arrays["supports"],
                    params, arrays.get("draws"))
@@ -212,7 +214,7 @@ def _load_csv(cls, path: Path) -> "Packing":
     params = _params_from_json(first.split("params = ", 1)[1])
     # the header: the first line that is not a comment; columns are read by name
     k = 1
-    while k < len(lines) and lines[k].startswith("#"):
+    while k < len(lines) and (lines[k].startswith("#") or not lines[k].strip()):
         k += 1
     if k == len(lines):
         raise _FileError("no header line (x,y,r,stop,support_0,support_1)")
@@ -221,8 +223,8 @@ def _load_csv(cls, path: Path) -> "Packing":
     dup = sorted({h for h in header if header.count(h) > 1})
     if missing or dup:
         raise _FileError(f"line {k + 1}: header {lines[k]!r} " +
-                         (f"lacks column(s) {', '.join(missing)}" if missing else
-                          f"repeats column(s) {', '.join(dup)}"))
+                         (f"repeats column(s) {', '.join(dup)}" if dup else
+                          f"lacks column(s) {', '.join(missing)}"))
     col = [header.index(c) for c in CSV_COLUMNS]
     xs, ys, rs, codes, s0, s1, line_of = [], [], [], [], [], [], []
     for m in range(k + 1, len(lines)):

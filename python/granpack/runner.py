@@ -71,8 +71,11 @@ def frame_stage(packing, spec: dict):
 
 def check_stages(scene: Scene) -> None:
     """What can be checked before the deposit runs (so that a bad scene writes nothing)."""
-    from . import measure
+    from . import frame, measure
 
+    if scene.frame is not None and scene.frame.get("ordering", "auto") not in frame.ORDERINGS:
+        raise ValueError(f"scene {scene.source}: key 'frame.ordering' must be one of "
+                         f"{frame.ORDERINGS}, got {scene.frame['ordering']!r}")
     if scene.measure is not None and scene.measure.get("window") is not None:
         try:
             measure.check_window(scene.measure["window"])

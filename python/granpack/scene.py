@@ -163,6 +163,8 @@ def read_toml(path, what: str = "scene") -> dict:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{what} {path}: not valid TOML: {e}") from None
+    except UnicodeDecodeError as e:  # TOML is UTF-8
+        raise ValueError(f"{what} {path}: not a UTF-8 text file ({e})") from None
 
 
 def load(path) -> Scene:

@@ -87,6 +87,8 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
     if ("scene" in data) == ("base" in data):
         raise ValueError(f"sweep {source}: give exactly one of 'scene' (a file) or 'base' (a table)")
     if "scene" in data:
+        if not isinstance(data["scene"], (str, os.PathLike)):
+            raise ValueError(f"sweep {source}: key 'scene' must be a file name, got {data['scene']!r}")
         path = Path(data["scene"])
         if base_dir is not None and not path.is_absolute():
             path = base_dir / path
@@ -98,8 +100,6 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
         if not isinstance(base, dict):
             raise ValueError(f"sweep {source}: key 'base' must be a table of scene sections, got "
                              f"{base!r}")
-    if "scene" in data and not isinstance(data["scene"], (str, os.PathLike)):
-        raise ValueError(f"sweep {source}: key 'scene' must be a file name, got {data['scene']!r}")
     if not isinstance(data.get("axes", {}), dict):
         raise ValueError(f"sweep {source}: key 'axes' must be a table of 'section.key' = [values], "
                          f"got {data['axes']!r}")
@@ -132,11 +132,13 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
         axes[path] = values
     sweep = Sweep(name=data.get("name", Path(source).stem if source[:1] != "<" else "sweep"),
                   base=base, axes=axes, seeds=seeds, source=source)
+    from .runner import check_stages
+
     for params in sweep.tasks[:1] + sweep.tasks[-1:]:  # every axis value is checked early
-        scenes.from_dict(_apply(base, params), f"{source} (task {params})")
+        check_stages(scenes.from_dict(_apply(base, params), f"{source} (task {params})"))
     for path, values in axes.items():
         for v in values:
-            scenes.from_dict(_apply(base, {path: v}), f"{source} (axis {path} = {v!r})")
+            check_stages(scenes.from_dict(_apply(base, {path: v}), f"{source} (axis {path} = {v!r})"))
     return sweep
 
 
