@@ -102,8 +102,33 @@ def refuses(path, match):
 
 def test_csv_truncated_at_a_line_boundary(saved):
     _, csv, _ = saved
-    csv.write_text("".join(csv_lines(csv)[:3 + 50]))
+    lines = csv_lines(csv)
+    csv.write_text("".join(lines[:3 + 50]))
+    refuses(csv, "the file is truncated")
+    # rows lost in the middle, the end line kept: the header's count and the end line's disagree
+    csv.write_text("".join(lines[:3 + 50] + lines[-1:]))
     refuses(csv, "the header says n = 100 disks but the file holds 50 rows")
+    csv.write_text("".join(lines[:3 + 50] + [lines[-1].replace("100 disks", "50 disks")]).replace('"n": 100', '"n": 50'))
+    refuses(csv, "checksum mismatch")
+
+
+def test_csv_cut_inside_a_line(saved):
+    _, csv, _ = saved
+    text = csv.read_text()
+    for cut in (len(text) // 2, len(text) - 3, len(text) - 60):
+        csv.write_text(text[:cut])
+        refuses(csv, "truncated")
+
+
+def test_csv_rows_swapped_or_edited_are_refused(saved):
+    _, csv, _ = saved
+    lines = csv_lines(csv)
+    a, b = lines[60], lines[61]
+    csv.write_text("".join(lines[:60] + [b, a] + lines[62:]))
+    refuses(csv, "line 104: checksum mismatch|line 61 .*points at nothing")
+    digit = lines[40].replace("0.", "0.9", 1)
+    csv.write_text("".join(lines[:40] + [digit] + lines[41:]))
+    refuses(csv, "checksum mismatch")
 
 
 def test_csv_reordered_columns_are_read_by_name(saved, tmp_path):
@@ -112,8 +137,11 @@ def test_csv_reordered_columns_are_read_by_name(saved, tmp_path):
     rows = [ln.rstrip("\n").split(",") for ln in lines[2:]]
     order = [1, 0, 3, 2, 5, 4]  # y,x,stop,r,support_1,support_0
     out = tmp_path / "swapped.csv"
-    out.write_text("".join(lines[:2]) + "".join(",".join(r[k] for k in order) + "\n" for r in rows))
+    body = "".join(",".join(r[k] for k in order) + "\n" for r in rows[:-1])
+    out.write_text("".join(lines[:2]) + body + lines[-1])
     assert out.read_text().splitlines()[2] == "y,x,stop,r,support_1,support_0"
+    refuses(out, "checksum mismatch")  # edited after saving: refused unless marked
+    out.write_text("".join(lines[:2]) + body + "# end of granpack packing: 100 disks, unchecked\n")
     assert Packing.load(out) == p  # x and y not swapped
 
 
@@ -135,7 +163,8 @@ def test_csv_reordered_columns_are_read_by_name(saved, tmp_path):
     (lambda L: ["# something else\n"] + L[1:], "line 1 must be"),
     (lambda L: [L[0].replace("{", "{{")] + L[1:], "params are not valid JSON"),
     (lambda L: ["# granpack packing; params = [1]\n"] + L[1:], "params must be a JSON object"),
-    (lambda L: L[:2], "no header line"),
+    (lambda L: L[:2], "the file is truncated"),
+    (lambda L: L[:2] + L[-1:], "no header line"),
     (lambda L: [], "line 1 must be"),
 ])
 def test_damaged_csv_files(saved, edit, match):

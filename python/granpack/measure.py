@@ -51,6 +51,8 @@ def disk_rectangle_area(centers, radii, x0, x1, y0, y1) -> np.ndarray:
 
 # -- surface, window, void ratio ------------------------------------------------------------
 def _x_extent(packing):
+    if packing.n == 0:
+        raise ValueError("the packing is empty: nothing to measure")
     if packing.walls:
         return 0.0, packing.width
     return (float((packing.centers[:, 0] - packing.radii).min()),

@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -126,15 +128,17 @@ class Packing:
                                         stop_code=self.stop_code, supports=self.supports,
                                         params=params, **extra)
             else:
-                with open(tmp, "w", encoding="utf-8") as fh:
+                # repr of Python floats round-trips exactly
+                cols = zip(self.centers[:, 0].tolist(), self.centers[:, 1].tolist(),
+                           self.radii.tolist(), self.stop.tolist(),
+                           self.supports[:, 0].tolist(), self.supports[:, 1].tolist())
+                body = ",".join(CSV_COLUMNS) + "\n" + "".join(
+                    f"{x!r},{y!r},{r!r},{s},{a},{b}\n" for x, y, r, s, a, b in cols)
+                with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
                     fh.write(f"# granpack packing; params = {params}\n")
                     fh.write("# supports: disk index, or -1 floor, -2 left wall, -3 right wall, -4 none\n")
-                    fh.write(",".join(CSV_COLUMNS) + "\n")
-                    # repr of Python floats round-trips exactly
-                    cols = zip(self.centers[:, 0].tolist(), self.centers[:, 1].tolist(),
-                               self.radii.tolist(), self.stop.tolist(),
-                               self.supports[:, 0].tolist(), self.supports[:, 1].tolist())
-                    fh.writelines(f"{x!r},{y!r},{r!r},{s},{a},{b}\n" for x, y, r, s, a, b in cols)
+                    fh.write(body)
+                    fh.write(_end_line(self.n, body))
         return path
 
     @classmethod
@@ -158,6 +162,14 @@ class Packing:
 
 
 CSV_COLUMNS = ("x", "y", "r", "stop", "support_0", "support_1")
+_END = "# end of granpack packing: "
+
+
+def _end_line(n: int, body: str) -> str:
+    """The last line of a CSV: the disk count and a CRC-32 of the header and rows, so that a
+    truncated, reordered or damaged file is refused. After editing a file by hand, replace the
+    checksum by the word 'unchecked'."""
+    return f"{_END}{n} disks, crc32 {zlib.crc32(body.encode('utf-8')):08x}\n"
 _NPZ_KEYS = ("centers", "radii", "stop_code", "supports", "params")
 
 
@@ -212,6 +224,13 @@ def _load_csv(cls, path: Path) -> "Packing":
     if not first.startswith("# granpack packing; params = "):
         raise _FileError("line 1 must be '# granpack packing; params = {...}'")
     params = _params_from_json(first.split("params = ", 1)[1])
+    last = len(lines) - 1
+    while last > 0 and not lines[last].strip():
+        last -= 1
+    if not lines[last].startswith(_END):
+        raise _FileError(f"the last line must be '{_END}N disks, crc32 ...': the file is "
+                         "truncated (or its end line was removed)")
+    end, lines = lines[last].rstrip("\r"), lines[:last]
     # the header: the first line that is not a comment; columns are read by name
     k = 1
     while k < len(lines) and (lines[k].startswith("#") or not lines[k].strip()):
@@ -251,13 +270,27 @@ def _load_csv(cls, path: Path) -> "Packing":
         s0.append(a), s1.append(b), line_of.append(m + 1)
     _count(params, len(rs), "rows")
     try:
-        return cls(np.column_stack([xs, ys]).reshape(-1, 2), np.array(rs, np.float64),
-                   np.array(codes, np.int8), np.column_stack([s0, s1]).reshape(-1, 2).astype(np.int64),
-                   params)
+        packing = cls(np.column_stack([xs, ys]).reshape(-1, 2), np.array(rs, np.float64),
+                      np.array(codes, np.int8),
+                      np.column_stack([s0, s1]).reshape(-1, 2).astype(np.int64), params)
     except ValueError as e:
         row = getattr(e, "row", None)
         where = f"line {line_of[row]} (disk {row}): " if row is not None else ""
         raise _FileError(where + str(e)) from None
+    m = re.fullmatch(r"(\d+) disks, (crc32 [0-9a-f]{8}|unchecked)", end[len(_END):])
+    if m is None:
+        raise _FileError(f"line {last + 1}: the end line {end!r} is incomplete: the file is truncated")
+    count, check = m.groups()
+    if count != str(len(rs)):
+        raise _FileError(f"line {last + 1}: the end line says {count} disks, the file holds "
+                         f"{len(rs)} rows")
+    if check != "unchecked":
+        body = "".join(ln.rstrip("\r") + "\n" for ln in lines[k:])  # from the header on
+        if _end_line(len(rs), body).rstrip("\n") != end:
+            raise _FileError(f"line {last + 1}: checksum mismatch: the rows were damaged or edited "
+                             "after saving (after editing by hand, write 'unchecked' in place of "
+                             "the checksum)")
+    return packing
 
 
 def atomic_path(path) -> _files.atomic:

@@ -78,12 +78,12 @@ def _apply(base: dict, params: dict) -> dict:
 
 
 def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
+    if not isinstance(data, dict):
+        raise ValueError(f"sweep {source}: must be a table (dict), got {type(data).__name__}")
     allowed = {"name", "scene", "base", "axes", "seeds"}
     for key in data:
         if key not in allowed:
             raise ValueError(f"sweep {source}: unknown key {key!r} (allowed: {', '.join(sorted(allowed))})")
-    if not isinstance(data, dict):
-        raise ValueError(f"sweep {source}: must be a table (dict), got {type(data).__name__}")
     if ("scene" in data) == ("base" in data):
         raise ValueError(f"sweep {source}: give exactly one of 'scene' (a file) or 'base' (a table)")
     if "scene" in data:
@@ -375,7 +375,8 @@ def _figures(df, sweep: Sweep, out: Path) -> None:
         numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in s[axis])
         x = s[axis].astype(float).to_numpy() if numeric else np.arange(len(s))
         y, lo, hi = s["e_mean"].to_numpy(), s["e_ci_lo"].to_numpy(), s["e_ci_hi"].to_numpy()
-        ax.errorbar(x, y, yerr=[np.nan_to_num(y - lo), np.nan_to_num(hi - y)], marker="o", capsize=3)
+        # a (2, N) array, not a list of arrays (which newer Matplotlib probes element by element)
+        ax.errorbar(x, y, yerr=np.array([np.nan_to_num(y - lo), np.nan_to_num(hi - y)]), marker="o", capsize=3)
         if not numeric:
             ax.set_xticks(x, labels, rotation=20, fontsize=7)
         ax.set_xlabel(axis)
