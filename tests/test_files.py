@@ -377,3 +377,32 @@ def test_generator_seed_is_recorded_and_replays(tmp_path):
     replay.bit_generator.state = q.params["rng_state"]
     assert granpack.pack(200, "G", seed=replay) == p
     assert granpack.pack(200, "G", seed=12345) == p  # the same stream as the integer seed
+
+
+def test_a_second_run_removes_what_the_first_wrote_and_it_did_not(tmp_path):
+    from granpack import cli
+
+    full = tmp_path / "full.toml"
+    full.write_text("[pack]\nn = 60\nseed = 1\n[measure]\n[frame]\nG = 1e6\nnu = 0.3\nP = 0.01\n"
+                    "[figures]\ndraw = ['packing', 'size', 'rose']\ndpi = 30\n")
+    bare = tmp_path / "bare.toml"
+    bare.write_text("[pack]\nn = 40\nseed = 2\n[figures]\ndraw = []\n")
+    out = tmp_path / "o"
+    (tmp_path / "o").mkdir()
+    (out / "notes.txt").write_text("mine")  # not granpack's: kept
+    assert cli.main(["run", str(full), "--out", str(out), "--quiet"]) == 0
+    assert {"measure.json", "frame.json", "members.csv", "rose.png"} <= {f.name for f in out.iterdir()}
+    assert cli.main(["run", str(bare), "--out", str(out), "--quiet"]) == 0
+    assert sorted(f.name for f in out.iterdir()) == ["notes.txt", "packing.csv", "packing.npz", "summary.json"]
+    assert Packing.load(out / "packing.csv").n == 40
+
+
+def test_out_that_cannot_be_a_folder(tmp_path, capsys):
+    from granpack import cli
+
+    (tmp_path / "file").write_text("x")
+    assert cli.main(["run", "--out", str(tmp_path / "file")]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert cli.main(["run", "--out", str(tmp_path / "file" / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be created" in err and len(err.strip().splitlines()) == 1

@@ -95,7 +95,11 @@ class folder_lock:
         self.fd = None
 
     def __enter__(self):
-        self.folder.mkdir(parents=True, exist_ok=True)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ValueError(f"{self.what} folder {str(self.folder)!r} cannot be created: "
+                             f"{e.strerror or e}") from None
         if fcntl is None:  # pragma: no cover
             return self
         self.fd = os.open(self.folder, os.O_RDONLY)

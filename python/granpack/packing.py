@@ -246,28 +246,32 @@ def _load_csv(cls, path: Path) -> "Packing":
                           f"lacks column(s) {', '.join(missing)}"))
     col = [header.index(c) for c in CSV_COLUMNS]
     xs, ys, rs, codes, s0, s1, line_of = [], [], [], [], [], [], []
+    cx, cy, cr, cs, ca, cb = col
+    code_of = {name: k for k, name in enumerate(STOP_REASONS)}
+    width = len(header)
     for m in range(k + 1, len(lines)):
-        text = lines[m].rstrip("\r")
-        if not text.strip() or text.startswith("#"):
+        text = lines[m]
+        if text.endswith("\r"):
+            text = text[:-1]
+        if not text or text[0] == "#" or not text.strip():
             continue
         f = text.split(",")
-        if len(f) != len(header):
-            raise _FileError(f"line {m + 1}: {len(f)} fields, the header has {len(header)}: {text!r}")
+        if len(f) != width:
+            raise _FileError(f"line {m + 1}: {len(f)} fields, the header has {width}: {text!r}")
         try:
-            x, y, r = (float(f[c]) for c in col[:3])
+            xs.append(float(f[cx])), ys.append(float(f[cy])), rs.append(float(f[cr]))
         except ValueError:
             raise _FileError(f"line {m + 1}: x, y, r must be numbers, got {text!r}") from None
-        stop = f[col[3]].strip()
-        if stop not in STOP_REASONS:
+        code = code_of.get(f[cs].strip())
+        if code is None:
             raise _FileError(f"line {m + 1}: stop must be one of {', '.join(STOP_REASONS)}, "
-                             f"got {stop!r}")
+                             f"got {f[cs]!r}")
         try:
-            a, b = (int(f[c]) for c in col[4:])
+            s0.append(int(f[ca])), s1.append(int(f[cb]))
         except ValueError:
             raise _FileError(f"line {m + 1}: support_0 and support_1 must be integers, "
                              f"got {text!r}") from None
-        xs.append(x), ys.append(y), rs.append(r), codes.append(STOP_REASONS.index(stop))
-        s0.append(a), s1.append(b), line_of.append(m + 1)
+        codes.append(code), line_of.append(m + 1)
     _count(params, len(rs), "rows")
     try:
         packing = cls(np.column_stack([xs, ys]).reshape(-1, 2), np.array(rs, np.float64),

@@ -114,6 +114,29 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
         return _write(scene, packing, out, timings, quiet)
 
 
+def _outputs(scene: Scene) -> set:
+    """The names of the files a run of this scene writes."""
+    names = {"packing.csv", "packing.npz", "summary.json"}
+    if scene.measure is not None:
+        names.add("measure.json")
+    if scene.frame is not None:
+        names |= {"members.csv", "frame.json"}
+    return names | {f"{'packing_size' if f == 'size' else f}.png" for f in scene.figures}
+
+
+def _remove_stale(out: Path, scene: Scene) -> None:
+    """Remove what an earlier run into this folder wrote and this one did not (its measure.json
+    would otherwise sit beside another packing): granpack's own file names only."""
+    from .scene import FIGURES
+
+    ours = {"measure.json", "members.csv", "frame.json", "packing_size.png"} | {f"{f}.png" for f in FIGURES}
+    for name in sorted(ours - _outputs(scene)):
+        try:
+            (out / name).unlink()
+        except FileNotFoundError:
+            pass
+
+
 def _write(scene: Scene, packing, out: Path, timings: dict, quiet: bool) -> dict:
     summary = {"scene": scene.name, "title": scene.title, "source": scene.source,
                **packing.summary(), "run_time_s": timings["deposit"], "granpack": __version__}
@@ -163,6 +186,7 @@ def _write(scene: Scene, packing, out: Path, timings: dict, quiet: bool) -> dict
             plot.save(fig, out / f"{'packing_size' if name == 'size' else name}.png", dpi=scene.dpi)
         timings["figures"] = time.perf_counter() - t0
     summary["timings"] = timings
+    _remove_stale(out, scene)
     _write_json(out / "summary.json", summary)
     if not quiet:
         counts = ", ".join(f"{k} {v}" for k, v in summary["stop_counts"].items())
