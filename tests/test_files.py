@@ -406,3 +406,19 @@ def test_out_that_cannot_be_a_folder(tmp_path, capsys):
     assert cli.main(["run", "--out", str(tmp_path / "file" / "sub")]) == 2
     err = capsys.readouterr().err
     assert "cannot be created" in err and len(err.strip().splitlines()) == 1
+
+
+def test_npz_header_claiming_a_huge_array(saved):
+    """A damaged .npy header that claims 1e11 radii: a ValueError, not a MemoryError."""
+    _, _, npz = saved
+    with zipfile.ZipFile(npz) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    b = members["radii.npy"]
+    end = b.index(b"\n")
+    header = b[:end].replace(b"(100,)", b"(100000000000,)")
+    assert header.endswith(b" " * 9)  # the header's padding: drop 9 spaces to keep its length
+    members["radii.npy"] = header[:-9] + b[end:]
+    with zipfile.ZipFile(npz, "w") as z:
+        for n, data in members.items():
+            z.writestr(n, data)
+    refuses(npz, "need more memory than is available|damaged or not a granpack file")

@@ -154,8 +154,9 @@ class Packing:
             return _load_npz(cls, path) if path.suffix == ".npz" else _load_csv(cls, path)
         except _FileError as e:
             raise ValueError(f"Packing file {str(path)!r}: {e}") from None
-        except (MemoryError, KeyboardInterrupt):
-            raise
+        except MemoryError:  # e.g. a damaged header that claims a huge array
+            raise ValueError(f"Packing file {str(path)!r}: its arrays need more memory than is "
+                             "available (a damaged header?)") from None
         except Exception as e:  # anything a damaged file can make NumPy, zipfile or json raise
             raise ValueError(f"Packing file {str(path)!r} is damaged or not a granpack file: "
                              f"{type(e).__name__}: {e}") from None
