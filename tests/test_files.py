@@ -422,3 +422,12 @@ def test_npz_header_claiming_a_huge_array(saved):
         for n, data in members.items():
             z.writestr(n, data)
     refuses(npz, "need more memory than is available|damaged or not a granpack file")
+
+
+def test_sigterm_handler_only_around_writes(tmp_path):
+    from granpack import _files
+
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    with atomic(tmp_path / "x.txt"):
+        assert signal.getsignal(signal.SIGTERM) == _files._on_sigterm
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # a long C++ call dies at once

@@ -31,16 +31,20 @@ def _on_sigterm(signum, frame):
     os.kill(os.getpid(), signal.SIGTERM)
 
 
-def _install_sigterm() -> None:
-    # Only where the default action (die without cleanup) would apply: we never replace a
-    # handler the application installed. Signal handlers can only be set from the main thread.
+def _guard_sigterm(on: bool) -> None:
+    """While a temporary exists, SIGTERM first removes it. Only where the default action (die)
+    applies: a handler the application installed is left alone; and only around writes, so that
+    SIGTERM still ends a long C++ call at once. Handlers can only be set in the main thread."""
     global _term_installed
-    if _term_installed or threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
         return
     try:
-        if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        if on and not _term_installed and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
             signal.signal(signal.SIGTERM, _on_sigterm)
-        _term_installed = True
+            _term_installed = True
+        elif not on and _term_installed and not _live:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            _term_installed = False
     except (ValueError, OSError):  # pragma: no cover - e.g. an embedded interpreter
         pass
 
@@ -56,7 +60,7 @@ class atomic:
         if self.path.is_dir():
             raise ValueError(f"path {str(self.path)!r} is a directory, not a file name")
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        _install_sigterm()
+        _guard_sigterm(True)
         while True:
             tmp = str(self.path.parent / f".{self.path.name}.{secrets.token_hex(6)}.tmp")
             try:  # O_EXCL with mode 0666: the kernel applies the user's umask (mkstemp: 0600)
@@ -81,6 +85,7 @@ class atomic:
                 pass
             with _live_lock:
                 _live.discard(self.tmp)
+            _guard_sigterm(False)
         return False
 
 
