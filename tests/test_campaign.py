@@ -236,7 +236,8 @@ def load_check(path_var):
             f"except ValueError as e:\n    assert {path_var} in str(e), str(e)\n    raise\n")
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+          database=None)
 @given(kind=st.sampled_from(["truncate", "flip", "delete_line", "duplicate_line", "swap_lines", "insert"]),
        ext=st.sampled_from(["csv", "npz"]), where=st.floats(0, 1), byte=st.integers(0, 255))
 def test_damaged_files(box, kind, ext, where, byte):
@@ -272,7 +273,8 @@ scene_strategy = st.fixed_dictionaries({
 })
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+          database=None)
 @given(sc=scene_strategy)
 def test_random_scenes(box, sc):
     """pack, its invariants, both file round trips and the measurements: correct or a clear
@@ -299,7 +301,8 @@ finite = st.floats(-2, 2, allow_nan=False)
 weird = st.one_of(finite, st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, 1e308, 5e-324, -1.0]))
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+          database=None)
 @given(n=st.integers(0, 6), data=st.data())
 def test_random_packing_arrays(box, n, data):
     """Random arrays for Packing: refused clearly, or accepted and then safe to use everywhere
@@ -318,7 +321,8 @@ def test_random_packing_arrays(box, n, data):
     judge(box, code, "either", r"Packing: ")
 
 
-@settings(max_examples=50, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@settings(max_examples=50, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+          database=None)
 @given(d=st.lists(st.floats(-0.2, 1.2), min_size=0, max_size=6), f=st.lists(st.floats(-0.2, 1.2), min_size=0, max_size=6),
        basis=st.sampled_from(["number", "mass", "volume"]))
 def test_random_gradation_curves(box, d, f, basis):
@@ -335,7 +339,8 @@ def test_random_gradation_curves(box, d, f, basis):
     judge(box, code, "either", r"gradation|basis")
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+          database=None)
 @given(p=st.floats(1e-6, 1 - 1e-6), dof=st.integers(1, 5000))
 def test_random_t_quantiles(box, p, dof):
     from scipy import stats
