@@ -91,9 +91,10 @@ class Gradation:
                              f"{dia.size} and {w.size}")
         if not (np.all(np.isfinite(dia)) and np.all(dia > 0)):
             raise ValueError(f"diameters must be positive, got {dia}")
-        if not (np.all(np.isfinite(w)) and np.all(w >= 0) and w.sum() > 0):
+        if not (np.all(np.isfinite(w)) and np.all(w >= 0) and w.max() > 0):
             raise ValueError(f"ratio must be non-negative with a positive sum, got {w}")
         order = np.argsort(dia)
+        w = w / w.max()  # first: a sum of ratios near 1e308 would overflow
         dia, w = dia[order], w[order] / w.sum()
         d = dia / dia.max()
         sizes, fracs, acc = [0.0], [0.0], 0.0
@@ -152,7 +153,7 @@ class Gradation:
         w = wn if basis == "number" else self._piece_mass(kind, d0, d1, wn)
         cum = np.concatenate([[0.0], np.cumsum(w)])
         cum[-1] = 1.0
-        k = np.clip(np.searchsorted(cum, p, side="right") - 1, 0, w.size - 1)
+        k = np.clip(np.searchsorted(cum, p, side="left") - 1, 0, w.size - 1)  # F(d) >= p
         t = np.clip((p - cum[k]) / w[k], 0.0, 1.0)
         a, b, kk = d0[k], d1[k], kind[k]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -199,7 +200,7 @@ class Gradation:
 def _d_values(dp: dict) -> dict:
     out = {f"D{p}": v for p, v in dp.items()}
     out["Cu"] = dp[60] / dp[10]
-    out["Cc"] = dp[30] ** 2 / (dp[10] * dp[60])
+    out["Cc"] = (dp[30] / dp[10]) * (dp[30] / dp[60])  # D30^2 / (D10 D60), without overflow
     return out
 
 
@@ -207,10 +208,14 @@ def stats_of_radii(radii, basis: str = "mass") -> dict:
     """D10..D60, Cu, Cc of sampled disks (diameters; by mass ~ r^2 or by number)."""
     if basis not in ("number", "mass"):
         raise ValueError(f"basis must be 'number' or 'mass', got {basis!r}")
-    dia = np.sort(2.0 * _validate.vector("radii", radii))
-    if dia.size == 0:
+    r = _validate.vector("radii", radii)
+    if r.size == 0:
         raise ValueError("radii is empty: no disks to grade")
-    w = dia**2 if basis == "mass" else np.ones_like(dia)
+    k = _validate.first_bad(~(r > 0) | ~np.isfinite(r))
+    if k is not None:
+        raise ValueError(f"radii[{k}] must be positive and finite, got {float(r[k])!r}")
+    dia = np.sort(2.0 * r)
+    w = (dia / dia[-1]) ** 2 if basis == "mass" else np.ones_like(dia)  # scaled: no overflow
     cum = np.cumsum(w) / w.sum()
     return _d_values({p: float(dia[min(np.searchsorted(cum, p / 100.0 - 1e-12), dia.size - 1)])
                       for p in PERCENTS})
