@@ -46,7 +46,7 @@ def _imports(paths):
                 mods.add(node.module.split(".")[0])
     stdlib = getattr(sys, "stdlib_module_names", set())
     local = {f.stem for f in (ROOT / "tests").glob("*.py")}  # the tests' own helper modules
-    return {m for m in mods if m not in stdlib and m not in local | {"granpack", "__future__"}}
+    return {m for m in mods if m not in stdlib and m not in local | {"granpack", "__future__", "tomllib"}}  # tomllib: 3.11+, else tomli
 
 
 def test_core_dependencies_are_numpy_only():
