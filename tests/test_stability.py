@@ -1,0 +1,176 @@
+"""granpack.stability.check: the closed cases of SPEC 7.1, agreement with the independent oracle
+on random packings, and bad input."""
+import math
+
+import numpy as np
+import pytest
+
+import granpack
+from granpack import stability
+from granpack.oracle import stability as oracle
+from helpers import random_scene
+
+
+def make(centers, radii, *, width=1.0, theta=0.0, cohesion=0.0, walls=True, gs=1.0):
+    n = len(radii)
+    params = dict(width=width, theta=theta, cohesion=cohesion, gs=gs, walls=walls, n=n)
+    return granpack.Packing(np.asarray(centers, float), np.asarray(radii, float),
+                            np.zeros(n, np.int8), np.full((n, 2), granpack.NO_SUPPORT), params)
+
+
+def perched(a, *, theta=0.0, cohesion=0.0):
+    """A small disk resting on a big one at angle a from its top; the big one sits on the floor
+    clamped between the walls of a box of its own width, so only the small disk's contact is
+    in question."""
+    R, r = 0.5, 0.02
+    top = (R + (R + r) * math.sin(a), R + (R + r) * math.cos(a))
+    return make([(R, R), top], [R, r], width=2 * R, theta=theta, cohesion=cohesion)
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.2, 0.4, 1.0])
+def test_one_disk_on_one_disk_locked_is_the_papers_rule(theta):
+    eps = 1e-6
+    for a in (max(theta - eps, 0.0), theta + eps):
+        res = stability.check(perched(a, theta=theta))
+        assert res.stable == (math.tan(a) <= math.tan(theta)), (theta, a, res)
+        if res.stable:
+            assert res.unbalanced == 0.0
+        else:
+            assert res.unbalanced > 0 and 1 in res.unstable.tolist()
+
+
+def test_one_disk_on_one_disk_with_cohesion():
+    W = math.pi * 0.02 ** 2
+    for theta in (0.0, 0.3):
+        C = 0.2 * W
+        # stable iff tan a <= tan theta + C / (W cos a): find a* by bisection, test either side
+        f = lambda a: math.tan(a) - math.tan(theta) - C / (W * math.cos(a))  # noqa: E731
+        lo, hi = 0.0, 1.4
+        for _ in range(100):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if f(mid) <= 0 else (lo, mid)
+        assert stability.check(perched(lo - 1e-6, theta=theta, cohesion=C)).stable
+        assert not stability.check(perched(lo + 1e-6, theta=theta, cohesion=C)).stable
+        assert not stability.check(perched(lo + 1e-6, theta=theta, cohesion=0.0)).stable
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.4, 1.0])
+def test_one_disk_on_one_disk_free_rolls_unless_on_top(theta):
+    assert stability.check(perched(0.0, theta=theta), rotation="free").stable
+    for a in (1e-4, 0.1, 0.3):
+        assert not stability.check(perched(a, theta=theta), rotation="free").stable
+        if a < theta:
+            assert stability.check(perched(a, theta=theta), rotation="locked").stable
+
+
+def hexagonal(k=6, rows=5, r=0.05):
+    centers = []
+    for row in range(rows):
+        y = r + row * math.sqrt(3) * r
+        xs = [r + 2 * r * i for i in range(k)] if row % 2 == 0 else [2 * r * (i + 1) for i in range(k - 1)]
+        centers += [(x, y) for x in xs]
+    return centers, [r] * len(centers), 2 * r * k
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.2, 0.6, 1.2])
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_hexagonal_lattice_in_its_box_is_stable(theta, rotation):
+    c, r, w = hexagonal()
+    res = stability.check(make(c, r, width=w, theta=theta), rotation=rotation)
+    assert res.stable and res.unbalanced == 0.0
+    assert res.residual <= 1e-9
+    assert np.all(res.N >= 0) and np.all(res.margin >= -1e-9 * res.N.max())
+
+
+def cradle(gap, theta):
+    r = 0.05
+    dx = r + gap
+    centers = [(0.5 - dx, r), (0.5 + dx, r), (0.5, r + math.sqrt(4 * r * r - dx * dx))]
+    return make(centers, [r] * 3, theta=theta)
+
+
+def test_cradled_between_two_floor_disks_with_a_gap():
+    gap = 0.02
+    assert not stability.check(cradle(gap, 0.0)).stable
+    # Locked, equal disks: the contact force on a floor disk leans at most theta from the line
+    # of centres (at alpha from the vertical), so it pushes (W/2) tan(alpha - theta) sideways
+    # against a floor friction of tan(theta) 3W/2: stable iff tan(alpha - theta) <= 3 tan(theta).
+    alpha = math.asin((0.05 + gap) / 0.1)
+    lo, hi = 0.0, alpha
+    for _ in range(100):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if math.tan(alpha - mid) > 3 * math.tan(mid) else (lo, mid)
+    need = hi
+    assert not stability.check(cradle(gap, need - 1e-6)).stable
+    assert stability.check(cradle(gap, need + 1e-6)).stable
+    assert stability.check(cradle(gap, 1.2), rotation="free").stable
+    assert not stability.check(cradle(gap, 0.0), rotation="free").stable
+
+
+def test_forces_of_a_stable_packing_are_admissible():
+    p = granpack.pack(200, "G", theta=0.6, seed=3)
+    res = stability.check(p)
+    for rot in ("locked",):
+        res = stability.check(p, rotation=rot, feasibility_first=False)
+        assert res.N.size == len(p.contacts())
+        assert np.all(res.N >= 0)
+        assert np.all(res.margin >= -1e-9 * (res.N.max() + 1))
+        assert res.residual <= 1e-9
+
+
+def test_agrees_with_the_oracle_on_random_packings():
+    rng = np.random.default_rng(2024)
+    seen = {True: 0, False: 0}
+    for _ in range(120):
+        r, x, kw = random_scene(rng, 40)
+        p = granpack.deposit(r, x, **kw)
+        for rot in ("locked", "free"):
+            res = stability.check(p, rotation=rot)
+            stable, unbalanced = oracle.check(p, rot)
+            assert res.stable == stable, (kw, rot, res, unbalanced)
+            assert abs(res.unbalanced - unbalanced) <= 1e-9, (kw, rot, res, unbalanced)
+            assert res.unstable.size == 0 if stable else res.unstable.size > 0
+            seen[stable] += 1
+    assert seen[True] > 20 and seen[False] > 20, seen
+
+
+def test_feasibility_first_and_slack_only_agree():
+    p = granpack.pack(300, "S", theta=0.4, seed=5)
+    for rot in ("locked", "free"):
+        a = stability.check(p, rotation=rot)
+        b = stability.check(p, rotation=rot, feasibility_first=False, method="ipm")
+        assert a.stable == b.stable and abs(a.unbalanced - b.unbalanced) <= 1e-9
+
+
+def test_bad_input():
+    p = granpack.pack(20, "S", seed=0)
+    with pytest.raises(ValueError, match="rotation"):
+        stability.check(p, rotation="rolling")
+    loads = np.zeros((p.n, 3))
+    loads[3, 1] = np.nan
+    with pytest.raises(ValueError, match="loads"):
+        stability.check(p, loads=loads)
+    with pytest.raises(ValueError, match="no disks"):
+        stability.check(p.first(0))
+    with pytest.raises(ValueError, match="method"):
+        stability.check(p, method="barrier")
+    bad = make([(0.3, 0.05), (0.37, 0.05)], [0.05, 0.05])
+    with pytest.raises(ValueError, match="overlaps disk 1 by 0.03"):
+        stability.check(bad)
+
+
+def test_an_lp_highs_cannot_finish_is_an_error():
+    p = granpack.pack(2000, "S", theta=0.4, seed=1)
+    with pytest.raises(stability.StabilityError, match="not known to be stable"):
+        stability.check(p, time_limit=1e-6)
+
+
+def test_a_point_load_can_unsettle_a_stable_packing():
+    c, r, w = hexagonal()
+    p = make(c, r, width=w, theta=0.0)
+    top = int(np.argmax(p.centers[:, 1]))
+    push = np.zeros((p.n, 3))
+    push[:, 1] = -np.pi * p.radii ** 2
+    push[top, 1] = 1.0  # lifted: only tension could hold it
+    res = stability.check(p, loads=push)
+    assert not res.stable and top in res.unstable.tolist()
