@@ -23,6 +23,7 @@ add_library(granpack_core STATIC
   cpp/src/grid.cpp
   cpp/src/deposition.cpp
   cpp/src/contacts.cpp
+  cpp/src/settle.cpp
   cpp/src/frame.cpp)
 target_include_directories(granpack_core PUBLIC cpp/include)
 target_link_libraries(granpack_core PUBLIC Eigen3::Eigen)
@@ -35,6 +36,7 @@ pybind11_add_module(_core MODULE
   cpp/bindings/module.cpp
   cpp/bindings/bind_deposition.cpp
   cpp/bindings/bind_contacts.cpp
-  cpp/bindings/bind_frame.cpp)
+  cpp/bindings/bind_frame.cpp
+  cpp/bindings/bind_settle.cpp)
 target_link_libraries(_core PRIVATE granpack_core)
 install(TARGETS _core DESTINATION granpack)

@@ -234,13 +234,18 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   return win;
 }
 
-Placement Deposition::drop(double r, double x_drop) {
+void Deposition::set_one_contact_rule(double theta, double cohesion) {
+  tan_theta_ = std::tan(theta);
+  p_.cohesion = cohesion;
+}
+
+Placement Deposition::drop(double r, double x_drop, double y_start) {
   const double tau =
       kTieTolerance * std::max({p_.width, std::fabs(x_drop) + 2.0 * r, top_ + 2.0 * r});
   const int64_t self = static_cast<int64_t>(disks_.size());
   const long max_events = 100000 + 10 * static_cast<long>(disks_.size());
   Placement out;
-  Vec2 pos{x_drop, kInf};
+  Vec2 pos{x_drop, y_start};
   int64_t exclude = kNoSupport;
   long events = 0;
   bool done = false;

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "granpack/geometry.hpp"
@@ -55,7 +56,10 @@ class Deposition {
   // Adds an already placed disk (continuing onto an existing packing); no checks.
   void add_placed(double r, const Placement& p);
   // Drops one disk of radius r at abscissa x_drop and places it; returns where it stopped.
-  Placement drop(double r, double x_drop);
+  // y_start (settling, SPEC 7.2): the fall starts at this height instead of above everything.
+  Placement drop(double r, double x_drop, double y_start = std::numeric_limits<double>::infinity());
+  // Settling: the one-contact test of SPEC 3.3 with this friction angle and cohesion from now on.
+  void set_one_contact_rule(double theta, double cohesion);
 
   size_t size() const { return disks_.size(); }
   // Room for n disks in all, so that growing never holds two copies of an array.

@@ -1,0 +1,57 @@
+// Thin binding of the settling fall: NumPy in and out, GIL released, Ctrl-C checked every few
+// thousand disks.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "arrays.hpp"
+#include "granpack/settle.hpp"
+
+namespace py = pybind11;
+using namespace granpack_bind;
+
+namespace {
+
+py::tuple refall(const In<double>& centers, const In<double>& radii, const In<int8_t>& stop,
+                 const In<int64_t>& supports, double width, double theta, double cohesion,
+                 double gs, bool walls, const In<int64_t>& order, const In<uint8_t>& frictionless,
+                 const py::object& progress) {
+  if (order.size() != frictionless.size())
+    throw std::invalid_argument("order and frictionless must have the same length");
+  granpack::PackingArrays p;
+  p.centres = to_vector(centers);
+  p.radii = to_vector(radii);
+  p.stop = to_vector(stop);
+  p.supports = to_vector(supports);
+  const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
+  bool interrupted = false;
+  auto hook = [&](size_t done) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      interrupted = true;
+      return false;
+    }
+    if (!progress.is_none()) progress(done);
+    return true;
+  };
+  granpack::RefallResult res;
+  {
+    py::gil_scoped_release release;
+    res = granpack::refall(params, p, order.data(), static_cast<size_t>(order.size()),
+                           frictionless.data(), hook);
+  }
+  if (interrupted) throw py::error_already_set();
+  const auto n = static_cast<py::ssize_t>(p.size());
+  return py::make_tuple(adopt(std::move(res.centres), {n, 2}), adopt(std::move(res.stop), {n}),
+                        adopt(std::move(res.supports), {n, 2}));
+}
+
+}  // namespace
+
+void bind_settle(py::module_& m) {
+  m.def("refall", &refall, py::arg("centers"), py::arg("radii"), py::arg("stop"),
+        py::arg("supports"), py::arg("width"), py::arg("theta"), py::arg("cohesion"),
+        py::arg("gs"), py::arg("walls"), py::arg("order"), py::arg("frictionless"),
+        py::arg("progress") = py::none(),
+        "Re-place the disks `order` in that order, each falling from its current centre with "
+        "all others fixed; returns (centers, stop codes, supports).");
+}
