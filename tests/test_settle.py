@@ -115,3 +115,40 @@ def test_bad_input():
         settle(p, max_rounds=0)
     with pytest.raises(ValueError, match="no disks"):
         settle(p.first(0))
+
+
+def test_pack_settle_and_the_scene_stage(tmp_path):
+    p = granpack.pack(120, "S", theta=0.4, seed=3, settle="locked")
+    assert p.params["settle"]["converged"] and stability.check(p).stable
+    assert p.settle_record.final.stable
+    with pytest.raises(ValueError, match="settle"):
+        granpack.pack(10, "S", settle="rolled")
+    from granpack import runner, scene
+
+    sc = scene.from_dict({"pack": {"n": 80, "theta": 0.4, "seed": 1},
+                          "settle": {"rotation": "free", "max_rounds": 50},
+                          "figures": {"draw": ["settle", "rigid"], "dpi": 40}})
+    summary = runner.run(sc, tmp_path, quiet=True)
+    s = summary["settle"]
+    assert s["rotation"] == "free" and s["rounds"] == len(s["released"])
+    assert s["converged"] == (s["stop_reason"] == "stable")
+    assert s["unbalanced_before"] > 10 * s["unbalanced_after"]
+    assert (tmp_path / "settle.json").is_file() and (tmp_path / "rigid.png").is_file()
+    assert (tmp_path / "settle.png").is_file()
+    for bad, key in (({"rotation": "spin"}, "settle.rotation"), ({"max_rounds": 0}, "settle.max_rounds"),
+                     ({"rounds": 3}, "settle.rounds")):
+        with pytest.raises(ValueError, match=key):
+            scene.from_dict({"pack": {"n": 5}, "settle": bad})
+    with pytest.raises(ValueError, match="needs a \\[settle\\] table"):
+        scene.from_dict({"pack": {"n": 5}, "figures": {"draw": ["settle"]}})
+
+
+def test_sweep_axis_settle():
+    from granpack import sweep
+
+    sw = sweep.from_dict({"base": {"pack": {"n": 60, "theta": 0.4}, "settle": {}},
+                          "axes": {"settle.rotation": ["locked", "free"]}, "seeds": 1})
+    rows = [sweep.run_task(sw.base, t) for t in sw.tasks]
+    assert all(r["error"] == "" for r in rows), rows
+    assert {r["settle.rotation"] for r in rows} == {"locked", "free"}
+    assert all(r["settle_unbalanced_before"] > r["settle_unbalanced_after"] for r in rows)

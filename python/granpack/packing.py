@@ -304,12 +304,17 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
 
 
 def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, seed=None,
-         drop_window=None, walls=True, progress=None) -> Packing:
+         drop_window=None, walls=True, progress=None, settle=None) -> Packing:
     """Pack n disks drawn from ``gradation`` (a Gradation or a preset name "S", "M", "G").
 
     Radii are ``r_max * F^-1(A)``; ``r_max=None`` takes the gradation's own (the presets carry
     the paper's 0.04, 0.15, 0.08). The same seed gives the same packing, bit for bit.
+    ``settle`` ("locked" or "free"; default None: the paper's packing) settles the deposit
+    (granpack.settle, SPEC 7.2); its record is ``packing.settle_record`` and its summary
+    ``packing.params["settle"]``.
     """
+    if settle not in (None, "locked", "free"):
+        raise ValueError(f"settle must be None, 'locked' or 'free', got {settle!r}")
     radii, x, draws, g, r_max, window = draw(n, gradation, r_max=r_max, width=width, seed=seed,
                                              drop_window=drop_window, walls=walls)
     p = deposit(radii, x, width=width, theta=theta, cohesion=cohesion, gs=gs, walls=walls,
@@ -317,4 +322,11 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
     p.params.update(gradation=g.name, r_max=r_max, seed=seed,
                     drop_window=None if drop_window is None else list(window))
     p.draws = draws
+    if settle is not None:
+        from .settle import settle as settle_packing
+
+        p, record = settle_packing(p, rotation=settle)
+        p.params["settle"] = {k: v for k, v in record.summary().items()
+                              if k not in ("unbalanced", "time_s", "released")}
+        p.settle_record = record
     return p

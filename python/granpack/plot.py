@@ -125,6 +125,60 @@ def force_network_figure(packing, result, *, quantity: str = "N", threshold: flo
     return fig
 
 
+def rigid_network_figure(packing, result, *, threshold: float = 0.02, title: str | None = None):
+    """The rigid force network of a stability check (granpack.stability): every contact force
+    is a compression, drawn centre to centre (to the contact point at the floor and walls) with
+    line width proportional to N; the key gives the widths' forces. Contacts below
+    ``threshold`` of the largest N are left out."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
+    p, r = packing, result
+    start = p.centers[r.i]
+    disk = r.j >= 0
+    end = np.where(disk[:, None], p.centers[np.where(disk, r.j, 0)], 0.0)
+    end[~disk] = start[~disk] + p.radii[r.i[~disk], None] * r.normal[~disk]
+    big = r.N.max(initial=0.0)
+    keep = r.N >= threshold * big if big > 0 else np.zeros(r.N.size, bool)
+    state = "stable" if r.stable else f"unbalanced {r.unbalanced:.3g}"
+    fig, ax = _frame_axes(p, title=title or f"rigid contact forces, rotation {r.rotation} ({state}; "
+                          f"{keep.sum()} of {r.N.size} contacts drawn)")
+    _disks(ax, p)
+    width = lambda n: 0.3 + 3.5 * n / big  # noqa: E731
+    ax.add_collection(LineCollection(np.stack([start[keep], end[keep]], axis=1),
+                                     linewidths=width(r.N[keep]) if big > 0 else [],
+                                     colors=[(0.55, 0.05, 0.05, 1)], capstyle="butt"))
+    if r.unstable.size:
+        ax.plot(*p.centers[r.unstable].T, "x", color="tab:blue", ms=3, label="unstable")
+    handles = [Line2D([], [], color=(0.55, 0.05, 0.05), lw=width(f * big), label=f"N = {f * big:.3g}")
+               for f in (1.0, 0.5, 0.1)] if big > 0 else []
+    ax.legend(handles=handles + ([Line2D([], [], ls="", marker="x", color="tab:blue",
+                                         label="unstable disk")] if r.unstable.size else []),
+              title="compression", loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8,
+              frameon=False)
+    return fig
+
+
+def settle_figure(record, *, title: str | None = None):
+    """Settling's error against its run time: unbalanced (SPEC 7.1) after each round."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5, 3.5), layout="constrained")
+    ax = fig.add_subplot()
+    u = np.asarray(record.unbalanced, float)
+    floor = u[u > 0].min(initial=1.0) / 10
+    ax.semilogy(record.time, np.maximum(u, floor), "o-")
+    for k, (t, v) in enumerate(zip(record.time, np.maximum(u, floor))):
+        ax.annotate(str(k), (t, v), textcoords="offset points", xytext=(3, 3), fontsize=7)
+    if u[-1] == 0:
+        ax.annotate("stable", (record.time[-1], floor), textcoords="offset points", xytext=(4, -10))
+    ax.set_xlabel("run time (s)")
+    ax.set_ylabel("unbalanced / total weight")
+    ax.set_title(title or f"settling, rotation {record.rotation}: {record.rounds} rounds, "
+                 f"{'converged' if record.converged else record.stop_reason}", fontsize=9)
+    return fig
+
+
 def gradation_figure(gradation, r_max: float, radii=None, *, title: str | None = None):
     """The cumulative curve by number and by mass against diameter (the paper's Fig. 8), with the
     sampled disks' curves over it when ``radii`` is given."""

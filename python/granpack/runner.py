@@ -59,11 +59,21 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     finally:
         bar.close()
     timings["deposit"] = time.perf_counter() - t0
+    record = None
+    if scene.settle is not None:
+        from .settle import settle
+
+        t0 = time.perf_counter()
+        packing, record = settle(packing, **scene.settle)
+        timings["settle"] = time.perf_counter() - t0
     summary = {"scene": scene.name, "title": scene.title, "source": scene.source,
                **packing.summary(), "run_time_s": timings["deposit"], "granpack": __version__}
     out.mkdir(parents=True, exist_ok=True)
     packing.save(out / "packing.csv")
     packing.save(out / "packing.npz")
+    if record is not None:
+        summary["settle"] = {k: v for k, v in record.summary().items() if k not in ("unbalanced", "time_s")}
+        _write_json(out / "settle.json", record.summary())
 
     fab = None
     if scene.measure is not None:
@@ -122,6 +132,14 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
                 fig = plot.gradation_figure(g, packing.params["r_max"], packing.radii)
             elif name == "rose":
                 fig = plot.rose_figure(fab if fab is not None else measure.fabric(packing))
+            elif name == "settle":
+                fig = plot.settle_figure(record)
+            elif name == "rigid":
+                from .stability import check
+
+                rot = scene.settle.get("rotation", "locked") if scene.settle else "locked"
+                fig = plot.rigid_network_figure(packing, record.final if record is not None else
+                                                check(packing, rotation=rot))
             elif name in ("axial", "shear"):
                 fig = plot.force_network_figure(packing, result, quantity="N" if name == "axial" else "V")
             else:  # random

@@ -24,8 +24,12 @@ anything runs: an unknown key or a wrong type is a ValueError naming the key and
     horizontal = 0.5            # fig12 and side: total horizontal push on the upper third
     supports = "fixed"          # or "slide"
     model = "frame"             # or "truss"
+    [settle]                    # settle the deposit (SPEC 7.2) before measuring; settle.json
+    rotation = "locked"         # or "free"
+    max_rounds = 100
     [figures]                   # PNG figures; without this table only packing.png is drawn
-    draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random"
+    draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random",
+                                           # "settle" (needs [settle]), "rigid"
     dpi = 150
 """
 from __future__ import annotations
@@ -41,14 +45,16 @@ else:  # pragma: no cover
 
 from .gradation import Gradation, resolve
 
-_TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict, "figures": dict}
+_TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict, "figures": dict,
+        "settle": dict}
+_SETTLE = {"rotation": str, "max_rounds": int}
 _PACK = {"n": int, "gradation": (str, dict), "r_max": float, "width": float, "theta": float,
          "cohesion": float, "gs": float, "seed": int, "walls": bool, "drop_window": list}
 _MEASURE = {"window": list, "bins": int, "repose": bool}
 _FRAME = {"G": float, "nu": float, "P": float, "loads": (str, list), "vertical": float,
           "horizontal": float, "supports": str, "model": str, "ordering": str}
 _FIGURES = {"draw": list, "dpi": int}
-FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random")
+FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random", "settle", "rigid")
 LOADS = ("self-weight", "fig12", "surcharge", "side")
 _GRAD_TABLE = {"sizes": list, "fractions": list, "basis": str, "name": str, "r_max": float,
                "diameters": list, "ratio": list}
@@ -67,6 +73,7 @@ class Scene:
     measure: dict | None = None   # None: the stage does not run
     frame: dict | None = None
     figures: list = field(default_factory=lambda: ["packing"])
+    settle: dict | None = None    # granpack.settle's keywords; None: the stage does not run
     dpi: int = 150
 
 
@@ -134,6 +141,16 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             if key in frame and frame[key] not in allowed:
                 raise ValueError(f"scene {source}: key 'frame.{key}' must be one of {allowed}, "
                                  f"got {frame[key]!r}")
+    settle = None
+    if "settle" in data:
+        settle = dict(data["settle"])
+        _check(settle, _SETTLE, "settle.", source)
+        if settle.get("rotation", "locked") not in ("locked", "free"):
+            raise ValueError(f"scene {source}: key 'settle.rotation' must be 'locked' or 'free', "
+                             f"got {settle['rotation']!r}")
+        if settle.get("max_rounds", 1) < 1:
+            raise ValueError(f"scene {source}: key 'settle.max_rounds' must be >= 1, "
+                             f"got {settle['max_rounds']!r}")
     figures, dpi = ["packing"], 150
     if "figures" in data:
         _check(data["figures"], _FIGURES, "figures.", source)
@@ -143,6 +160,9 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             if item not in FIGURES:
                 raise ValueError(f"scene {source}: key 'figures.draw' has {item!r}; allowed: "
                                  f"{', '.join(FIGURES)}")
+            if item == "settle" and settle is None:
+                raise ValueError(f"scene {source}: key 'figures.draw' asks for 'settle', which "
+                                 "needs a [settle] table")
             if item in ("axial", "shear") and frame is None:
                 raise ValueError(f"scene {source}: key 'figures.draw' asks for {item!r}, which "
                                  "needs a [frame] table")
@@ -150,7 +170,7 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             raise ValueError(f"scene {source}: key 'figures.dpi' must be in [20, 1200], got {dpi!r}")
     name = data.get("name", Path(source).stem if source[:1] != "<" else "scene")
     return Scene(name=name, title=data.get("title", name), pack=pack, source=source,
-                 measure=measure, frame=frame, figures=figures, dpi=dpi)
+                 measure=measure, frame=frame, figures=figures, dpi=dpi, settle=settle)
 
 
 def read_toml(path, what: str = "scene") -> dict:

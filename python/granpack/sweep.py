@@ -95,10 +95,11 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
     axes = {}
     for path, values in data.get("axes", {}).items():
         section, _, key = path.partition(".")
-        known = {"pack": scenes._PACK, "measure": scenes._MEASURE, "frame": scenes._FRAME}
+        known = {"pack": scenes._PACK, "measure": scenes._MEASURE, "frame": scenes._FRAME,
+                 "settle": scenes._SETTLE}
         if section not in known or key not in known[section] or path == "pack.seed":
             raise ValueError(f"sweep {source}: axis {path!r} is not a scene parameter (use "
-                             "'pack.<key>', 'measure.<key>' or 'frame.<key>'; seeds go in 'seeds')")
+                             "'pack.<key>', 'measure.<key>', 'frame.<key>' or 'settle.<key>'; seeds go in 'seeds')")
         if isinstance(values, dict):
             try:
                 values = np.linspace(values["start"], values["stop"], int(values["num"])).tolist()
@@ -134,6 +135,11 @@ def run_task(base: dict, params: dict) -> dict:
         t0 = time.perf_counter()
         sc = scenes.from_dict(_apply(base, params), "<sweep task>")
         p = pack(**sc.pack)
+        if sc.settle is not None:
+            from .settle import settle
+
+            p, rec = settle(p, **sc.settle)
+            row.update({f"settle_{k}": v for k, v in rec.summary().items() if np.isscalar(v)})
         row["run_time_s"] = time.perf_counter() - t0
         window = (sc.measure or {}).get("window")
         row.update({k: v for k, v in measure.summary(p, window).items() if np.isscalar(v)})
