@@ -10,7 +10,9 @@ bench/results/stability.md for the alternatives measured):
   such form satisfies it, so the Coulomb rows disappear: the LP has only the equilibrium rows
   (2 per disk, 3 with rotation "free") and bounded columns. With mu = 0 the column b is dropped,
   with C = 0 the column tau.
-- A feasibility LP first (no objective). Only when it is infeasible is the L1 slack LP solved:
+- A feasibility LP first (no objective; HiGHS proves infeasibility in well under a second at
+  10^4 disks). Only when it is infeasible is the L1 slack LP solved (interior point with
+  crossover, so the solution is a vertex):
   ``min sum(s+ + s-)`` with ``A x + s+ - s- = b``; its optimum over the total weight is
   ``unbalanced``.
 - The unstable disks are those whose equations carry slack (> 1e-9 of the disk's weight) in
@@ -115,10 +117,11 @@ def assemble(packing, contacts, rotation: str):
     i, j = contacts.i, contacts.j
     nx, ny = contacts.normal[:, 0], contacts.normal[:, 1]
     # Force on disk i of unit N and unit T (on j: the opposite); moment/r of unit T: +1 on both.
-    # Column "a" is N = 1, T = mu; "b" is N = 1, T = -mu; "tau" is T = 1.
+    # Column "a" is N = 1, T = mu; "b" is N = 1, T = -mu; the cohesive shear tau = t+ - t-
+    # (each in [0, C], so that a column at its bound 0 carries no force) T = +1 and T = -1.
     cols = [(1.0, mu), (1.0, -mu)] if mu > 0 else [(1.0, 0.0)]
     if C > 0:
-        cols.append((0.0, 1.0))
+        cols += [(0.0, 1.0), (0.0, -1.0)]
     disk_j = j >= 0
     rows, colidx, vals = [], [], []
     for k, (cn, ct) in enumerate(cols):
@@ -137,11 +140,78 @@ def assemble(packing, contacts, rotation: str):
     lower = np.zeros(A.shape[1])
     upper = np.full(A.shape[1], np.inf)
     if C > 0:
-        lower[-m:], upper[-m:] = -C, C
+        upper[-2 * m:] = C
     return A, lower, upper, cols
 
 
+def _warm_basis(packing, c, cols, dof, target):
+    """A starting basis for the slack LP from the deposition's own structure: top down, each
+    disk passes what it carries (its load and what the disks above pass to it) to its recorded
+    supports, through dof columns of its support contacts when a non-negative solution exists,
+    else it keeps it as slack on its own rows. The basis matrix is then block triangular and
+    non-singular; HiGHS's simplex starts from it. ``target`` (n, dof): each disk's load in the
+    LP's units. Returns the basic column of the slack LP for every row."""
+    from itertools import combinations
+
+    n, m, nt = packing.n, len(c), len(cols)
+    nx, ny = c.normal[:, 0], c.normal[:, 1]
+    # Each column's force (and moment/r) on disk i; on disk j the force is opposite, the moment equal.
+    on_i = np.zeros((m, nt, dof))
+    for t, (cn, ct) in enumerate(cols):
+        on_i[:, t, 0] = -cn * nx - ct * ny
+        on_i[:, t, 1] = -cn * ny + ct * nx
+        if dof == 3:
+            on_i[:, t, 2] = ct
+    on_j = on_i.copy()
+    on_j[:, :, :2] *= -1.0
+    # The contact of each recorded support.
+    key = c.i * (n + 4) + (c.j + 4)
+    by_key = np.argsort(key)
+    skey = key[by_key]
+    k = np.repeat(np.arange(n), 2)
+    s = packing.supports.ravel()
+    lo, hi = np.where(s >= 0, np.minimum(k, s), k), np.where(s >= 0, np.maximum(k, s), s)
+    want = lo * (n + 4) + (hi + 4)
+    pos = np.minimum(np.searchsorted(skey, want), max(m - 1, 0))
+    found = (s != -4) & (s != k) & (m > 0) & (skey[pos] == want if m else False)
+    contact = np.where(found, by_key[pos], -1).reshape(n, 2).tolist()
+    ci, cj = c.i.tolist(), c.j.tolist()
+    F = target.copy()
+    basic = np.empty(n * dof, np.int64)
+    ncol, rows = nt * m, n * dof
+    for d in np.argsort(-packing.centers[:, 1], kind="stable").tolist():
+        cand = []  # (column, vector on d, other disk, vector on it)
+        for q in contact[d]:
+            if q < 0:
+                continue
+            mine, other = (on_i, cj[q]) if ci[q] == d else (on_j, ci[q])
+            theirs = on_j if ci[q] == d else on_i
+            for t in range(nt):
+                cand.append((t * m + q, mine[q, t], other, theirs[q, t]))
+        chosen = None
+        for combo in combinations(cand, dof):
+            B = np.column_stack([v for _, v, _, _ in combo])
+            if abs(np.linalg.det(B)) < 1e-12:
+                continue
+            z = np.linalg.solve(B, F[d])
+            if np.all(z >= -1e-12):
+                chosen = combo, z
+                break
+        if chosen is None:  # slack on its own rows: it passes nothing on
+            basic[d * dof:(d + 1) * dof] = ncol + np.arange(d * dof, (d + 1) * dof) + \
+                np.where(F[d] >= 0, 0, rows)
+            continue
+        combo, z = chosen
+        for (col, _, other, vec), zz in zip(combo, z):
+            if other >= 0:
+                F[other] -= vec * zz
+        basic[d * dof:(d + 1) * dof] = [col for col, _, _, _ in combo]
+    return basic
+
+
 _quiet = []
+_WARM_STRATEGY = [4]  # HiGHS's primal simplex from a warm basis (1: dual)
+_LAST_INFO = {}
 
 
 def _new_highs():
@@ -167,8 +237,9 @@ def _new_highs():
     return h
 
 
-def _highs_solve(A, b, lower, upper, cost, time_limit, method):
-    """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x)."""
+def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None):
+    """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
+    ``basic``: the basic column of every row, to start the simplex from."""
     import highspy
 
     h = _new_highs()
@@ -187,6 +258,16 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method):
     lp.a_matrix_.index_ = A.indices.astype(np.int32)
     lp.a_matrix_.value_ = A.data
     h.passModel(lp)
+    if basic is not None:
+        st = np.full(A.shape[1], highspy.HighsBasisStatus.kLower, dtype=object)
+        st[basic] = highspy.HighsBasisStatus.kBasic
+        basis = highspy.HighsBasis()
+        basis.col_status = st.tolist()
+        basis.row_status = [highspy.HighsBasisStatus.kLower] * A.shape[0]
+        basis.valid = True
+        h.setBasis(basis)
+        if method != "ipm":
+            h.setOptionValue("simplex_strategy", _WARM_STRATEGY[0])
     # HiGHS runs in its own thread (it releases the GIL) so that Ctrl-C can cancel it.
     thread = h.startSolve()
     try:
@@ -199,20 +280,25 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method):
     finally:
         thread.join()
     status = h.modelStatusToString(h.getModelStatus())
+    _LAST_INFO.update(iterations=h.getInfo().simplex_iteration_count)
     x = np.asarray(h.getSolution().col_value) if status == "Optimal" else None
     return status, x
 
 
 def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
-          method: str = "auto", feasibility_first: bool = True, contacts=None) -> StabilityResult:
+          method: str = "auto", feasibility_first: bool = True, warm_start: bool = True,
+          contacts=None) -> StabilityResult:
     """Is the packing statically stable (SPEC section 7.1)?
 
     rotation: "locked" (disks slide but never roll: the paper's assumption) or "free" (disks
     also roll: a moment equation per disk). loads: None (self-weight) or what
     ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of Fx, Fy, M). theta, C and Gs come
     from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
-    method: HiGHS's "simplex", "ipm" or "auto" (its choice). feasibility_first=False solves the
-    slack LP at once (the alternative measured in the benchmark). Raises StabilityError when
+    method: HiGHS's "simplex", "ipm" or "auto" (HiGHS's choice for the feasibility LP, interior
+    point with crossover for the slack LP: the fastest measured). feasibility_first=False solves the
+    slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
+    simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
+    supports (measured: it helps with rotation "free", not "locked"). Raises StabilityError when
     HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
     """
     t0 = time.perf_counter()
@@ -248,9 +334,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     if feasibility_first:
         status, x = _highs_solve(As, b, lo_s, up_s, np.zeros(A.shape[1]), time_limit, method)
         timings["feasibility"] = time.perf_counter() - t1
-        if status not in ("Optimal", "Infeasible", "Primal infeasible or unbounded"):
+        if status == "Time limit reached":
             raise StabilityError(f"HiGHS could not decide the stability LP: status {status!r} "
                                  f"(time_limit={time_limit} s); the packing is not known to be stable")
+        # Any other undecided status ("Unknown": numerical trouble): the slack LP, always
+        # feasible and bounded, decides instead.
     slack = signed = np.zeros(dof * n)
     if x is None:
         t2 = time.perf_counter()
@@ -260,7 +348,13 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         lo2 = np.concatenate([lo_s, np.zeros(2 * rows)])
         up2 = np.concatenate([up_s, np.full(2 * rows, np.inf)])
         cost = np.concatenate([np.zeros(A.shape[1]), row_w / total, row_w / total])
-        status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, method)
+        # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
+        slack_method = "ipm" if method == "auto" else method
+        basic = None
+        if warm_start and slack_method != "ipm":
+            basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
+            timings["warm_basis"] = time.perf_counter() - t2
+        status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic)
         timings["slack"] = time.perf_counter() - t2
         if status != "Optimal":
             raise StabilityError(f"HiGHS could not solve the slack LP: status {status!r} "
