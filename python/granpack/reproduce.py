@@ -47,6 +47,86 @@ def _verdict(paper_value: float, iv: dict) -> str:
     return f"model {side} the paper" + (" (within one seed-to-seed standard deviation)" if within else "")
 
 
+SETTLE_THETAS = (0.0, 0.2, 0.4, 0.6)
+SETTLE_HEAP_N, SETTLE_HEAP_R = 300, 0.015  # smaller heaps than above: every round is an LP
+
+
+def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
+    """Table 1 and the angle of repose again after settling (SPEC 7.2), rotation locked and
+    free, beside the paper and the unsettled model."""
+    from .settle import settle
+
+    k_tab = min(seeds, 5)
+    k_heap = 1 if seeds < 10 else 3
+    md = ["## Settled (SPEC section 7): Table 1 and the angle of repose", "",
+          f"The same experiments after `granpack.settle` (rounds of a rigid-disk statics check and "
+          f"re-falls of what cannot stand, until stable), rotation locked (blocks that slide) and "
+          f"free (disks that roll). Table 1: N = {paper.N_PARTICLES}, {k_tab} seeds each, mean ± "
+          f"sd; 'settled' counts the packings that ended stable.", "",
+          "| ratio | theta | paper | unsettled | settled, locked | stable | settled, free | stable |",
+          "|---|---:|---:|---|---|---:|---|---:|"]
+    e_set = {}
+    for ratio, theta, pv, a, _ in table:
+        g = Gradation.mixture(paper.TABLE1_DIAMETERS, ratio)
+        cells = []
+        for rot in ("locked", "free"):
+            es, ok = [], 0
+            for s in range(k_tab):
+                q, rec = settle(pack(paper.N_PARTICLES, g, theta=theta, seed=s), rotation=rot)
+                es.append(measure.void_ratio(q)["e"])
+                ok += rec.converged
+            iv = interval(es)
+            e_set[(ratio, theta, rot)] = iv["mean"]
+            cells += [f"{iv['mean']:.3f} ± {iv['sd']:.3f}", f"{ok}/{k_tab}"]
+        md.append(f"| {'/'.join(map(str, ratio))} | {theta:g} | {'—' if pv is None else f'{pv:.2f}'} | "
+                  f"{a['mean']:.3f} ± {a['sd']:.3f} | " + " | ".join(cells) + " |")
+    md += ["", f"Heaps of {SETTLE_HEAP_N} disks (r = {SETTLE_HEAP_R}) from a window of width 0.1 on an "
+           f"open floor, {k_heap} seed(s); flank fit as above (mean ± flank-to-flank spread) and "
+           "the outline slope; 'end' is how settling stopped.", "",
+           "| theta | unsettled outline (deg) | locked: flank fit | locked: outline | end | "
+           "free: flank fit | free: outline | end |", "|---:|---:|---|---:|---|---|---:|---|"]
+    unsettled = dict(repose)
+    angles = {}
+    for theta in SETTLE_THETAS:
+        row = [f"{theta:g}", f"{unsettled.get(theta, math.nan):.1f}"]
+        for rot in ("locked", "free"):
+            fits, outl, ends = [], [], []
+            for s in range(k_heap):
+                h = pack(SETTLE_HEAP_N, "S", r_max=SETTLE_HEAP_R, theta=theta, walls=False,
+                         drop_window=(0.45, 0.55), seed=s)
+                q, rec = settle(h, rotation=rot, max_rounds=20)
+                fits.append(measure.angle_of_repose(q))
+                floor = q.centers[:, 1] - q.radii <= 1e-9
+                base = float((q.centers[floor, 0] + q.radii[floor]).max()
+                             - (q.centers[floor, 0] - q.radii[floor]).min())
+                outl.append(math.degrees(math.atan(q.height / (base / 2))))
+                ends.append(rec.stop_reason)
+            good = [f for f in fits if math.isfinite(f["spread"]) and f["spread"] < 10]
+            angles[(theta, rot)] = float(np.mean(outl))
+            row += [f"{np.mean([f['mean'] for f in good]):.1f} ± {np.mean([f['spread'] for f in good]):.1f}"
+                    if good else "no flanks", f"{np.mean(outl):.1f}", "/".join(sorted(set(ends)))]
+        md.append("| " + " | ".join(row) + " |")
+    unset = {(r, th): a["mean"] for r, th, _, a, _ in table}
+    changes = [f"{'/'.join(map(str, r))} at theta {th:g}: e {unset[(r, th)]:.3f} unsettled, "
+               f"{e_set[(r, th, 'locked')]:.3f} locked, {e_set[(r, th, 'free')]:.3f} free"
+               for r, th in unset]
+    looser = sum(e_set[(r, th, rot)] > unset[(r, th)] for r, th in unset for rot in ("locked", "free"))
+    falls = all(angles[(a, "free")] <= angles[(b, "free")] + 1.0
+                for a, b in zip(SETTLE_THETAS, SETTLE_THETAS[1:]))
+    md += ["", "What settling changed. Void ratios: " + "; ".join(changes) + f". Settling made "
+           f"{2 * len(unset) - looser} of the {2 * len(unset)} settled means no looser than the "
+           "unsettled ones. Heaps: the outline angle with rotation free is "
+           + ", ".join(f"{angles[(t, 'free')]:.0f}°" for t in SETTLE_THETAS)
+           + f" for theta = {', '.join(f'{t:g}' for t in SETTLE_THETAS)} "
+           f"({'rising' if falls else 'not monotone'} with theta), with rotation locked "
+           + ", ".join(f"{angles[(t, 'locked')]:.0f}°" for t in SETTLE_THETAS)
+           + ", against " + ", ".join(f"{unsettled.get(t, math.nan):.0f}°" for t in SETTLE_THETAS)
+           + " unsettled. Heaps rarely end stable: the rule of SPEC section 3 cannot slide a disk "
+           "along the floor, so the toe of a heap, pushed outwards, stays unbalanced ('stalled'); "
+           "the angles are those of the packing where settling stopped.", ""]
+    return md
+
+
 def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=None) -> Path:
     """Run everything and write ``out/report.md``; returns its path. Table 1 runs through
     granpack.sweep: on ``client`` (a dask.distributed Client), or a LocalCluster of ``workers``."""
@@ -186,6 +266,8 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
            "dislodged by those that land on it (a tower has no flanks to fit; the outline still "
            "measures it). Re-checking loaded contacts (SPEC section 7) is what would bring it down.", ""]
     steps.update()
+
+    md += _settled_section(table, repose, seeds, quiet)
 
     # -- Figs. 13-14 -----------------------------------------------------------------------------
     m = pack(paper.N_PARTICLES, "M", theta=0.4, cohesion=0.0, seed=0)
