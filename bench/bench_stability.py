@@ -32,7 +32,7 @@ VARIANTS = {  # name: keywords of stability.check
 
 def main(argv=None):
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, nargs="+", default=[1000, 3000, 10000])
+    ap.add_argument("--n", type=int, nargs="*", default=[1000, 3000, 10000])
     ap.add_argument("--settle", type=int, nargs="*", default=[1000, 3000])
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "stability.md"))
     args = ap.parse_args(argv)
@@ -67,6 +67,7 @@ def main(argv=None):
                       zip(rec.round, rec.released, rec.unbalanced, rec.stable, rec.time)]
             lines.append("")
             print("\n".join(lines[-rec.rounds - 5:]), flush=True)
+            Path(args.out).write_text("\n".join(lines) + "\n")
     Path(args.out).write_text("\n".join(lines) + "\n")
 
 

@@ -140,6 +140,10 @@ def test_feasibility_first_and_slack_only_agree():
         a = stability.check(p, rotation=rot)
         b = stability.check(p, rotation=rot, feasibility_first=False, method="ipm")
         assert a.stable == b.stable and abs(a.unbalanced - b.unbalanced) <= 1e-9
+        for warm in (True, False):  # the simplex from the supports' basis, and from HiGHS's own
+            c = stability.check(p, rotation=rot, method="simplex", warm_start=warm)
+            assert c.stable == a.stable and abs(c.unbalanced - a.unbalanced) <= 1e-9
+            assert c.residual <= 1e-9
 
 
 def test_bad_input():
