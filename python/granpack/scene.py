@@ -1,5 +1,5 @@
 """A scene is one TOML file: the stages it wants and their parameters. Only the stages named
-run: [pack] (always), [measure], [frame] and [figures]. Scenes are checked key by key before
+run: [pack] (always), [settle], [measure], [frame] and [figures]. Scenes are checked key by key before
 anything runs: an unknown key or a wrong type is a ValueError naming the key and the file.
 
     name = "fig12"
