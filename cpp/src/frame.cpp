@@ -7,11 +7,26 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
 
+#ifdef GRANPACK_HAVE_METIS
+#include <iostream>  // Eigen/MetisSupport uses std::cerr without including it
+#include <Eigen/MetisSupport>
+#include <metis.h>
+#endif
+
 namespace granpack {
+
+bool metis_available() {
+#ifdef GRANPACK_HAVE_METIS
+  return true;
+#else
+  return false;
+#endif
+}
 
 namespace {
 
@@ -185,11 +200,56 @@ Eigen::VectorXd residual(const SpMat& K, const Eigen::VectorXd& x, const Eigen::
 }  // namespace
 
 ContactStiffness hertz_mindlin(double G, double nu, double P, double r_eff) {
-  const double a = std::cbrt(3.0 * (1.0 - nu) * P * r_eff / (4.0 * G));
-  return {a, 2.0 * G * a / (1.0 - nu), 4.0 * G * a / (2.0 - nu)};
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string(name) + " must be positive and finite, got " + fmt(v));
+  };
+  positive("G", G), positive("P", P), positive("r_eff", r_eff);
+  if (!(nu > -1.0 && nu <= 0.5)) throw std::invalid_argument("nu must be in (-1, 0.5], got " + fmt(nu));
+  // constants applied last, so that only a real overflow of a product fails (as in frame.py)
+  const double pr = P * r_eff, x = 0.75 * (1.0 - nu) * pr / G;
+  const double a = std::cbrt(x), Ga = G * a, K = 2.0 / (1.0 - nu) * Ga, L_t = 4.0 / (2.0 - nu) * Ga;
+  auto normal = [](double v) { return std::isfinite(v) && std::fabs(v) >= 2.2250738585072014e-308; };
+  if (!normal(pr)) throw std::domain_error("P * r_eff = " + fmt(pr) + " is outside double precision");
+  if (!normal(x)) throw std::domain_error("3 (1 - nu) P r_eff / (4 G) = " + fmt(x) + " is outside double precision");
+  if (!normal(Ga)) throw std::domain_error("G * a = " + fmt(Ga) + " is outside double precision");
+  if (!normal(K) || !normal(L_t)) throw std::domain_error("K = " + fmt(K) + " or L_t = " + fmt(L_t) + " is outside double precision");
+  return {a, K, L_t};
 }
 
-std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
+void check_model(const FrameModel& m, bool with_stiffness) {
+  const size_t e = m.members();
+  auto bad = [](const std::string& what) { throw std::invalid_argument("frame model: " + what); };
+  if (m.n_nodes == 0) bad("no nodes");
+  if (m.x.size() != m.n_nodes || m.y.size() != m.n_nodes) bad("x and y must hold one value per node");
+  if (m.j.size() != e || m.nx.size() != e || m.ny.size() != e ||
+      (with_stiffness && (m.length.size() != e || m.K.size() != e || m.L_t.size() != e || m.axial_only.size() != e)))
+    bad("member arrays have inconsistent lengths");
+  if (m.refine < 0 || m.refine > kMaxRefine)
+    bad("refine must be in [0, " + std::to_string(kMaxRefine) + "], got " + std::to_string(m.refine));
+  for (size_t k = 0; k < m.n_nodes; ++k)
+    if (!std::isfinite(m.x[k]) || !std::isfinite(m.y[k]))
+      bad("node " + std::to_string(k) + " has a non-finite position (" + fmt(m.x[k]) + ", " + fmt(m.y[k]) + ")");
+  const auto n = static_cast<int64_t>(m.n_nodes);
+  for (size_t k = 0; k < e; ++k) {
+    const std::string id = "member " + std::to_string(k);
+    if (m.i[k] < 0 || m.i[k] >= n || m.j[k] >= n || m.j[k] == m.i[k])
+      bad(id + " joins nodes " + std::to_string(m.i[k]) + " and " + std::to_string(m.j[k]) +
+          " (nodes are 0.." + std::to_string(n - 1) + ", a support is j < 0)");
+    const double h = std::sqrt(m.nx[k] * m.nx[k] + m.ny[k] * m.ny[k]);
+    if (!(std::fabs(h - 1.0) <= 1e-6)) bad(id + " has a direction of length " + fmt(h) + ", not a unit vector");
+    if (!with_stiffness) continue;
+    const double l = m.length[k], K = m.K[k], Lt = m.L_t[k];
+    if (!(l > 0.0) || !std::isfinite(l)) bad(id + " has length " + fmt(l));
+    if (!(K > 0.0) || !std::isfinite(K)) bad(id + " has axial stiffness " + fmt(K));
+    if (!(Lt >= 0.0) || !std::isfinite(Lt)) bad(id + " has transverse stiffness " + fmt(Lt));
+    if (!std::isfinite(Lt * l * l) || !std::isfinite(Lt * l))
+      bad(id + ": L_t * length^2 = " + fmt(Lt * l * l) + " overflows double precision");
+  }
+}
+
+namespace {
+std::vector<int64_t> unsupported(const FrameModel& m) {
   const int64_t ground = static_cast<int64_t>(m.n_nodes);
   Dsu dsu(m.n_nodes + 1);
   for (size_t e = 0; e < m.members(); ++e) dsu.unite(m.i[e], m.j[e] >= 0 ? m.j[e] : ground);
@@ -198,8 +258,15 @@ std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
     if (dsu.find(k) != dsu.find(ground)) bad.push_back(static_cast<int64_t>(k));
   return bad;
 }
+}  // namespace
+
+std::vector<int64_t> unsupported_nodes(const FrameModel& m) {
+  check_model(m, false);
+  return unsupported(m);
+}
 
 std::vector<int64_t> prune_truss(FrameModel& m) {
+  check_model(m, false);
   const size_t n = m.n_nodes;
   std::vector<std::vector<size_t>> at(n);
   for (size_t e = 0; e < m.members(); ++e) {
@@ -256,10 +323,15 @@ namespace {
 // Exposes the column counts that SimplicialLDLT's symbolic analysis computes.
 struct FillProbe : Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> {
   int64_t fill() const { return m_nonZerosPerCol.cast<int64_t>().sum(); }
+  double flops() const { return m_nonZerosPerCol.cast<double>().squaredNorm(); }  // ~ factor work
 };
 
-// nnz of the node-level factor of the node graph in the given order (symbolic only).
-int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
+// Symbolic factor of the node graph in the given order: nnz and sum of squared column counts.
+struct NodeSymbolic {
+  int64_t fill;
+  double flops;
+};
+NodeSymbolic node_symbolic(const FrameModel& m, const std::vector<int64_t>& order) {
   const size_t n = m.n_nodes;
   std::vector<int64_t> pos(n);
   for (size_t k = 0; k < n; ++k) pos[order[k]] = static_cast<int64_t>(k);
@@ -271,17 +343,66 @@ int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
   A.setFromTriplets(t.begin(), t.end());
   FillProbe probe;
   probe.analyzePattern(A);
-  return probe.fill();
+  return {probe.fill(), probe.flops()};
 }
+
+// nnz of the node-level factor of the node graph in the given order (symbolic only).
+[[maybe_unused]] int64_t node_fill(const FrameModel& m, const std::vector<int64_t>& order) {
+  return node_symbolic(m, order).fill;
+}
+
+const char* const kNoMetis =
+    "ordering 'metis' needs METIS, and this build of granpack was made without it (the "
+    "cmeel-metis wheel was not found at build time)";
+
+#ifdef GRANPACK_HAVE_METIS
+// METIS nested dissection (METIS_NodeND) of the disk graph: one vertex per disk, so a disk's
+// DOFs stay together and METIS sees a graph nine times smaller than the DOF graph.
+std::vector<int64_t> metis_nodes(const FrameModel& m) {
+  const size_t n = m.n_nodes;
+  std::vector<int64_t> start, nbr;
+  adjacency(m, start, nbr);
+  if (start.back() > std::numeric_limits<idx_t>::max() || n > static_cast<size_t>(std::numeric_limits<idx_t>::max()))
+    throw std::invalid_argument("frame too large for METIS's 32-bit indices");
+  std::vector<idx_t> xadj(start.begin(), start.end()), adjncy(nbr.begin(), nbr.end());
+  std::vector<idx_t> perm(n), iperm(n);
+  idx_t nv = static_cast<idx_t>(n), options[METIS_NOPTIONS];
+  METIS_SetDefaultOptions(options);
+  options[METIS_OPTION_NUMBERING] = 0;
+  if (n > 0 && METIS_NodeND(&nv, xadj.data(), adjncy.data(), nullptr, options, perm.data(), iperm.data()) != METIS_OK)
+    throw std::runtime_error("METIS_NodeND failed on the disk graph");
+  return std::vector<int64_t>(perm.begin(), perm.end());  // perm[new] = old
+}
+#endif
 
 }  // namespace
 
-std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
+namespace {
+std::vector<int64_t> order_of(const FrameModel& m, Ordering how) {
   const size_t n = m.n_nodes;
   std::vector<int64_t> order;
-  if (how == Ordering::Auto) {  // the less fill of the two, predicted on the node graph
-    std::vector<int64_t> a = order_nodes(m, Ordering::DiskAmd), b = order_nodes(m, Ordering::NestedDissection);
+  if (how == Ordering::Auto) {
+#ifdef GRANPACK_HAVE_METIS
+    // Measured (bench/results/frame-orderings.md): disk-amd is best on tree-like (frictional)
+    // networks, where METIS fills more and costs more; on dense ones (node factor > 10 entries
+    // per disk) METIS cuts the factor's flops by a fifth, worth its ordering time from 10^4 on.
+    std::vector<int64_t> a = order_of(m, Ordering::DiskAmd);
+    const NodeSymbolic sa = node_symbolic(m, a);
+    if (sa.fill <= 10 * static_cast<int64_t>(n)) return a;
+    std::vector<int64_t> b = metis_nodes(m);
+    return node_symbolic(m, b).flops < sa.flops ? b : a;
+#else
+    // without METIS: the less fill of disk-amd and nd, predicted on the node graph
+    std::vector<int64_t> a = order_of(m, Ordering::DiskAmd), b = order_of(m, Ordering::NestedDissection);
     return node_fill(m, a) <= node_fill(m, b) ? a : b;
+#endif
+  }
+  if (how == Ordering::Metis || how == Ordering::MetisDof) {
+#ifdef GRANPACK_HAVE_METIS
+    if (how == Ordering::Metis) return metis_nodes(m);
+#else
+    throw std::invalid_argument(kNoMetis);
+#endif
   }
   if (how == Ordering::NestedDissection) {
     std::vector<int64_t> start, nbr, nodes(n);
@@ -309,6 +430,28 @@ std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
   std::iota(order.begin(), order.end(), 0);
   return order;
 }
+}  // namespace
+
+std::vector<int64_t> order_nodes(const FrameModel& m, Ordering how) {
+  check_model(m, false);
+  return order_of(m, how);
+}
+
+#ifdef GRANPACK_HAVE_METIS
+namespace {
+// Eigen's MetisOrdering on the DOF graph, timed (SimplicialLDLT calls it inside analyzePattern).
+thread_local double tl_metis_seconds = 0.0;
+struct TimedMetis {
+  using PermutationType = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+  template <class M>
+  void operator()(const M& a, PermutationType& p) {
+    const auto t0 = Clock::now();
+    Eigen::MetisOrdering<int>()(a, p);
+    tl_metis_seconds = since(t0);
+  }
+};
+}  // namespace
+#endif
 
 struct Frame::Impl {
   std::vector<int64_t> pos;   // node -> position in the solver's order
@@ -317,10 +460,24 @@ struct Frame::Impl {
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> natural;
   Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> amd;
   bool use_amd = false;
+#ifdef GRANPACK_HAVE_METIS
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, TimedMetis> metis_dof;
+#endif
+  bool use_metis_dof = false;
   Eigen::VectorXd solve1(const Eigen::VectorXd& b) const {
+#ifdef GRANPACK_HAVE_METIS
+    if (use_metis_dof) return scale.cwiseProduct(Eigen::VectorXd(metis_dof.solve(scale.cwiseProduct(b))));
+#endif
     Eigen::VectorXd y = use_amd ? Eigen::VectorXd(amd.solve(scale.cwiseProduct(b)))
                                 : Eigen::VectorXd(natural.solve(scale.cwiseProduct(b)));
     return scale.cwiseProduct(y);
+  }
+  template <class F>
+  auto with_factor(F&& f) const {  // f(L) on the factor in use
+#ifdef GRANPACK_HAVE_METIS
+    if (use_metis_dof) return f(metis_dof.matrixL().nestedExpression());
+#endif
+    return use_amd ? f(amd.matrixL().nestedExpression()) : f(natural.matrixL().nestedExpression());
   }
 };
 
@@ -344,16 +501,27 @@ Eigen::SparseMatrix<double> Frame::stiffness() const {
 Eigen::Index Frame::dofs() const { return static_cast<Eigen::Index>(model_.n_nodes) * dof_per_node(); }
 
 int64_t Frame::factor_nonzeros() const {
-  return impl_->use_amd ? impl_->amd.matrixL().nestedExpression().nonZeros()
-                        : impl_->natural.matrixL().nestedExpression().nonZeros();
+  return impl_->with_factor([](const SpMat& L) { return static_cast<int64_t>(L.nonZeros()); });
 }
 
-Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
+double Frame::factor_flops() const {
+  return impl_->with_factor([](const SpMat& L) {
+    double fl = 0.0;
+    for (Eigen::Index k = 0; k < L.outerSize(); ++k) {
+      const double c = static_cast<double>(L.col(k).nonZeros());  // LDLT: no diagonal stored
+      fl += c * (c + 1.0) + c;
+    }
+    return fl;
+  });
+}
+
+Frame::Frame(FrameModel model, const KeepGoing& keep_going) : model_(std::move(model)), impl_(new Impl) {
   const FrameModel& m = model_;
-  for (size_t e = 0; e < m.members(); ++e)
-    if (m.i[e] < 0 || m.i[e] >= static_cast<int64_t>(m.n_nodes) || m.j[e] >= static_cast<int64_t>(m.n_nodes))
-      throw std::invalid_argument("member " + std::to_string(e) + " joins unknown nodes");
-  const std::vector<int64_t> loose = unsupported_nodes(m);
+  check_model(m, true);
+  auto poll = [&] {
+    if (keep_going && !keep_going()) throw Interrupted();
+  };
+  const std::vector<int64_t> loose = unsupported(m);
   if (!loose.empty())
     throw std::domain_error("disks not connected to any support through contacts: " + list_ids(loose) +
                             " (rattlers or a gap tolerance too small); the stiffness matrix "
@@ -362,10 +530,13 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   const Eigen::Index ndof = dofs();
   auto t0 = Clock::now();
   impl_->use_amd = m.ordering == Ordering::Amd;
-  const std::vector<int64_t> order = order_nodes(m, m.ordering);
+  impl_->use_metis_dof = m.ordering == Ordering::MetisDof;
+  const std::vector<int64_t> order = order_of(m, m.ordering);
+  poll();
   impl_->pos.assign(m.n_nodes, 0);
   for (size_t k = 0; k < order.size(); ++k) impl_->pos[order[k]] = static_cast<int64_t>(k);
   const double t_order = since(t0);
+  this->t_order = t_order;
   t0 = Clock::now();
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(m.members() * (m.truss ? 16 : 36) / 1 + 16);
@@ -403,6 +574,9 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
       for (SpMat::InnerIterator it(Kp, c); it; ++it) rows[it.row()] += std::fabs(it.value());
     norm_inf_ = rows.maxCoeff();
   }
+  if (!std::isfinite(norm_inf_))
+    throw std::domain_error("the stiffness matrix overflows double precision (||K||_inf = " + fmt(norm_inf_) + ")");
+  poll();
   impl_->scale = m.scaling ? Eigen::VectorXd(diag.cwiseSqrt().cwiseInverse()) : Eigen::VectorXd::Ones(ndof);
   SpMat Ks = m.scaling ? SpMat(impl_->scale.asDiagonal() * Kp * impl_->scale.asDiagonal()) : Kp;
   t_assemble = since(t0);
@@ -413,6 +587,7 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
   auto factor = [&](auto& solver) {
     solver.analyzePattern(Ks);
     t_analyse = t_order + since(t0);
+    poll();
     t0 = Clock::now();
     solver.factorize(Ks);
     t_factor = since(t0);
@@ -423,6 +598,12 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
     const Eigen::VectorXd kd = Ks.diagonal();
     for (Eigen::Index k = 0; k < ndof; ++k) diag_f[k] = kd[to_old[k]];
   };
+#ifdef GRANPACK_HAVE_METIS
+  if (impl_->use_metis_dof) {  // its ordering runs inside analyzePattern
+    factor(impl_->metis_dof);
+    this->t_order = tl_metis_seconds;
+  } else
+#endif
   if (impl_->use_amd) factor(impl_->amd);
   else factor(impl_->natural);
   pivot_ratio_ = 0.0;
@@ -440,26 +621,43 @@ Frame::Frame(FrameModel model) : model_(std::move(model)), impl_(new Impl) {
                             " (likely a mechanism or a near-tangent contact chain)");
 }
 
-Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports) const {
+Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports,
+                             const KeepGoing& keep_going) const {
   const int d = dof_per_node();
   const Eigen::Index ndof = dofs();
-  if (f.rows() != ndof) throw std::invalid_argument("load vector has the wrong length");
+  if (f.rows() != ndof)
+    throw std::invalid_argument("load vector has " + std::to_string(f.rows()) + " rows, the frame " +
+                                std::to_string(ndof) + " degrees of freedom");
+  for (Eigen::Index c = 0; c < f.cols(); ++c)
+    for (Eigen::Index k = 0; k < ndof; ++k)
+      if (!std::isfinite(f(k, c)))
+        throw std::invalid_argument("load vector: entry " + std::to_string(k) + " of case " +
+                                    std::to_string(c) + " is " + fmt(f(k, c)));
+  auto poll = [&] {
+    if (keep_going && !keep_going()) throw Interrupted();
+  };
   Eigen::MatrixXd u(ndof, f.cols());
   if (reports) reports->assign(static_cast<size_t>(f.cols()), {});
   for (Eigen::Index c = 0; c < f.cols(); ++c) {
     Eigen::VectorXd b(ndof);
     for (size_t k = 0; k < model_.n_nodes; ++k)
       for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f(static_cast<Eigen::Index>(k) * d + p, c);
+    poll();
     Eigen::VectorXd x = impl_->solve1(b);
     auto measure = [&](const Eigen::VectorXd& xx, double& res, double& bwd) {
-      const double rn = residual(impl_->Kp, xx, b).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
-      res = bn > 0 ? rn / bn : rn;
-      const double den = norm_inf_ * xx.lpNorm<Eigen::Infinity>() + bn;
-      bwd = den > 0 ? rn / den : 0.0;
+      // long double: ||K|| ||u|| may overflow double while the ratio is fine
+      const long double rn = residual(impl_->Kp, xx, b).lpNorm<Eigen::Infinity>(), bn = b.lpNorm<Eigen::Infinity>();
+      res = static_cast<double>(bn > 0 ? rn / bn : rn);
+      const long double den = static_cast<long double>(norm_inf_) * xx.lpNorm<Eigen::Infinity>() + bn;
+      bwd = static_cast<double>(den > 0 ? rn / den : 0.0L);
+      if (!xx.allFinite()) res = bwd = std::numeric_limits<double>::quiet_NaN();
     };
     SolveReport rep;
     measure(x, rep.residual_unrefined, rep.backward_error_unrefined);
-    for (int it = 0; it < model_.refine; ++it) x += impl_->solve1(residual(impl_->Kp, x, b));
+    for (int it = 0; it < model_.refine; ++it) {
+      poll();
+      x += impl_->solve1(residual(impl_->Kp, x, b));
+    }
     measure(x, rep.residual, rep.backward_error);
     if (reports) (*reports)[static_cast<size_t>(c)] = rep;
     for (size_t k = 0; k < model_.n_nodes; ++k)
@@ -471,6 +669,10 @@ Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>*
 Frame::Iterative Frame::solve_cg(const Eigen::VectorXd& f, double tol, int max_iter,
                                  bool incomplete_cholesky) const {
   const int d = dof_per_node();
+  if (f.size() != dofs() || !f.allFinite())
+    throw std::invalid_argument("solve_cg: the load vector must be finite with one entry per degree of freedom");
+  if (!(tol > 0.0) || !std::isfinite(tol) || max_iter < 1)
+    throw std::invalid_argument("solve_cg: tol must be positive and finite, max_iter >= 1");
   Eigen::VectorXd b(dofs());
   for (size_t k = 0; k < model_.n_nodes; ++k)
     for (int p = 0; p < d; ++p) b[impl_->pos[k] * d + p] = f[static_cast<Eigen::Index>(k) * d + p];
@@ -501,6 +703,9 @@ MemberForces Frame::forces(const Eigen::VectorXd& u) const {
   const FrameModel& m = model_;
   const int d = dof_per_node();
   const Eigen::Index nm = static_cast<Eigen::Index>(m.members());
+  if (u.size() != dofs())
+    throw std::invalid_argument("displacement vector has " + std::to_string(u.size()) + " entries, the frame " +
+                                std::to_string(dofs()) + " degrees of freedom");
   MemberForces out;
   out.N.resize(nm), out.V.resize(nm), out.M_i.resize(nm), out.M_j.resize(nm);
   out.reactions = Eigen::MatrixXd::Zero(nm, 3);

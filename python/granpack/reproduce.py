@@ -130,19 +130,41 @@ def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
 def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=None) -> Path:
     """Run everything and write ``out/report.md``; returns its path. Table 1 runs through
     granpack.sweep: on ``client`` (a dask.distributed Client), or a LocalCluster of ``workers``."""
-    from tqdm.auto import tqdm
+    from ._extras import need
+    from ._progress import bar
 
     if not isinstance(seeds, int) or seeds < 2:
         raise ValueError(f"seeds must be an integer >= 2, got {seeds!r}")
+    for module in ("matplotlib", "pandas", "dask.distributed", "pyarrow"):  # before any work
+        need(module)
+    import json
+    import platform
+    import sys
+
+    from . import __version__
+
     out = Path(out)
     figs = out / "figures"
     t_start = time.perf_counter()
+    params = {"granpack": __version__, "numpy": np.__version__, "python": platform.python_version(),
+              "seeds": seeds, "n": paper.N_PARTICLES, "large_n": LARGE_N, "large_width": LARGE_WIDTH,
+              "large_seeds": min(seeds, 10), "repose_thetas": list(REPOSE_THETAS),
+              "frame": {"G": 1e6, "nu": 0.3, "P": 0.01, "vertical": 1.0, "horizontal": 0.5}}
     md = ["# Hakuno & Hirao (1973), rerun with granpack", "",
+          f"granpack {__version__} (NumPy {np.__version__}, Python {platform.python_version()}); "
+          f"`granpack reproduce --seeds {seeds}`; every parameter is in reproduce.json.", "",
           f"Seeds per Table 1 entry: {seeds} at N = {paper.N_PARTICLES} (box width 1) and "
           f"{min(seeds, 10)} at N = {LARGE_N:,} (box width {LARGE_WIDTH:g}). Void ratios are "
           f"exact (analytic disk/rectangle areas) in the default window: {measure.WINDOW_RULE}.",
           ""]
-    steps = tqdm(total=5, desc="reproduce", disable=True if quiet else None, leave=False)
+    if seeds < 10:
+        few = (f"Only {seeds} seeds: the standard deviations and 95 % intervals below rest on so "
+               "few packings that they mean little, and the verdicts with them; use --seeds 20 "
+               "or more (the default is 50).")
+        md += [f"**Warning.** {few}", ""]
+        if not quiet:
+            print(f"granpack reproduce: warning: {few}", file=sys.stderr)
+    steps = bar(total=5, desc="reproduce", disable=quiet)
 
     # -- Fig. 9 --------------------------------------------------------------------------------
     md += ["## The seven packings of Fig. 9", "",
@@ -255,10 +277,14 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
         repose.append((theta, float(np.mean(outline))))
         md.append(f"| {theta:g} | {math.degrees(theta):.1f} | {fit_txt} | {np.mean(outline):.1f} | "
                   f"{np.mean(heights):.3f} | {np.mean(bases):.3f} |")
-    heap = pack(3000, "S", r_max=0.01, theta=0.4, walls=False, drop_window=(0.45, 0.55), seed=0)
-    plot.save(plot.packing_figure(heap, title="heap, theta = 0.4"), figs / "heap.png", dpi=110)
+    # the frictionless heap: the one with flanks to fit (with friction the heap is a tower)
+    heap = pack(3000, "S", r_max=0.01, theta=0.0, walls=False, drop_window=(0.45, 0.55), seed=0)
+    plot.save(plot.heap_figure(heap, measure.angle_of_repose(heap),
+                               title="frictionless heap (theta = 0), 3,000 disks, seed 0"),
+              figs / "heap.png", dpi=110)
     steep = [(t, a) for t, a in repose if t > 0 and a > math.degrees(t)]
     md += ["", "![heap](figures/heap.png)", "",
+           "The figure shows the frictionless heap with the lines fitted to its flanks.", "",
            f"The paper found its angle of repose far steeper than real sand. So does this model, "
            f"and more: for {len(steep)} of the {len(REPOSE_THETAS) - 1} friction angles above zero "
            "the heap's outline stands steeper than the friction angle; with friction the 'heap' is "
@@ -301,6 +327,25 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
            f"other: here {100 * (1 - lean(tens)):.0f} % of the tension (by magnitude) is in members "
            f"leaning like '\\\\' and {100 * lean(comp):.0f} % of the compression in members leaning "
            "like '/'.", ""]
+    share_t, share_c = 1 - lean(tens), lean(comp)
+    agree_t, agree_c = share_t > 0.5, share_c > 0.5
+    verdict = ("agrees with the paper: most tension leans '\\\\' and most compression '/'"
+               if agree_t and agree_c else
+               "agrees in part: " + ("the tension" if agree_t else "the compression") +
+               " leans as in the paper, the " + ("compression" if agree_t else "tension") + " does not"
+               if agree_t or agree_c else
+               "disagrees with the paper: neither tension nor compression leans as it describes")
+    moved = np.hypot(res.u[:, 0], res.u[:, 1]) / m.radii
+    k_moved = int(np.argmax(moved))
+    md += [f"The largest displacement is {moved[k_moved]:.3g} times its disk's radius (disk "
+           f"{k_moved}, a {m.stop[k_moved]} disk): "
+           + ("beyond the small displacements of the linear analysis, so read the figures as the "
+              "linear force distribution, which these G and P do not change (a stiffer G "
+              "shrinks the displacements as G^-2/3)." if moved[k_moved] > 1 else
+              "within the range of the linear analysis."), ""]
+    md += [f"**Verdict (Figs. 13-14):** {verdict} ({100 * share_t:.0f} % and {100 * share_c:.0f} % "
+           "by magnitude, where more than 50 % counts as agreement). One packing and one seed: a "
+           "qualitative comparison, as the paper's was.", ""]
     steps.update()
 
     # -- random numbers ---------------------------------------------------------------------------
@@ -318,6 +363,8 @@ def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=No
     steps.update()
     steps.close()
     out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "reproduce.json") as tmp, open(tmp, "w") as fh:
+        json.dump(params, fh, indent=2)
     with atomic_path(out / "report.md") as tmp, open(tmp, "w") as fh:
         fh.write("\n".join(md) + "\n")
     return out / "report.md"

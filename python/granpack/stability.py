@@ -301,6 +301,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     supports (measured: it helps with rotation "free", not "locked"). Raises StabilityError when
     HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
     """
+    from ._extras import need
+
+    need("highspy")
+    need("scipy.sparse")
     t0 = time.perf_counter()
     if rotation not in ROTATIONS:
         raise ValueError(f"rotation must be one of {ROTATIONS}, got {rotation!r}")

@@ -25,6 +25,7 @@ import itertools
 import json
 import math
 import os
+import sys
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -48,6 +49,10 @@ class Sweep:
     seeds: list
     source: str = "<dict>"
     tasks: list = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        axes = ", ".join(f"{k} x{len(v)}" for k, v in self.axes.items())
+        return f"Sweep({self.name!r}, {len(self.tasks)} tasks: {axes + ', ' if axes else ''}{len(self.seeds)} seeds)"
 
     def __post_init__(self):
         self.tasks = [dict(zip(self.axes, combo), **{"pack.seed": s})
@@ -185,9 +190,13 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
     LocalCluster of ``workers`` processes (default: the cores). ``out``: a folder for rows,
     tables and figures (and for resuming); None keeps everything in memory. ``chunk``: tasks
     per Dask task (default: enough for about 20 chunks per worker, at most 50 tasks)."""
-    import pandas as pd
-    from dask.distributed import Client, LocalCluster, as_completed
-    from tqdm.auto import tqdm
+    from ._extras import need
+    from ._progress import bar as progress_bar
+
+    pd = need("pandas")
+    need("pyarrow")
+    Client, LocalCluster, as_completed = (getattr(need("dask.distributed"), k) for k in
+                                          ("Client", "LocalCluster", "as_completed"))
 
     sweep = spec if isinstance(spec, Sweep) else (load(spec) if isinstance(spec, (str, Path))
                                                   else from_dict(spec))
@@ -202,9 +211,16 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
     own = client is None
     cluster = None
     if own and todo:
+        from . import _dask
+
         n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+        processes = not _dask.unguarded_script_call()
+        if not processes:
+            print("granpack.sweep: sweep.run is called outside `if __name__ == \"__main__\":`, so "
+                  "its workers run as threads (guard the call for worker processes)", file=sys.stderr)
+        with _dask.sigint_ignored_in_children():
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                                   dashboard_address=":0")
         client = Client(cluster)
     rows = dict(done)
     sink = open(out / "rows.jsonl", "a") if out is not None else None
@@ -218,8 +234,8 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
             # the base scene is a small dict: it travels with each chunk (keys unique per run)
             futures = [client.submit(run_chunk, sweep.base, todo[k:k + size], pure=False)
                        for k in range(0, len(todo), size)]
-            bar = tqdm(total=len(sweep.tasks), initial=len(done), desc=f"sweep {sweep.name}",
-                       unit="task", disable=None if progress else True)
+            bar = progress_bar(total=len(sweep.tasks), initial=len(done), desc=f"sweep {sweep.name}",
+                               unit="task", disable=not progress)
             try:
                 for fut in as_completed(futures):
                     for row in fut.result():
@@ -232,6 +248,9 @@ def run(spec, client=None, *, out=None, workers: int | None = None, progress: bo
             finally:
                 bar.close()
     except KeyboardInterrupt:
+        from . import _dask
+
+        _dask.quiet_logs()
         client.cancel([f for f in futures if not f.done()])
         raise
     finally:
@@ -289,10 +308,26 @@ def _write_tables(sweep: Sweep, rows: list, out: Path) -> None:
     summary = summarize(df, list(sweep.axes))
     with atomic_path(out / "summary.csv") as tmp:
         summary.to_csv(tmp, index=False)
+    try:
+        from ._extras import need
+
+        need("matplotlib")
+    except ImportError as e:  # the tables are the result; figures are a bonus
+        print(f"granpack.sweep: note: no figures: {e}", file=sys.stderr)
+        return
     _figures(df, sweep, out)
 
 
+def _unit(axis: str) -> str:
+    from .scene import _RANGES
+
+    spec = _RANGES.get(axis)
+    return f" ({spec[2]})" if spec else ""
+
+
 def _figures(df, sweep: Sweep, out: Path) -> None:
+    """e against each varied parameter: one curve per combination of the other varied
+    parameters (a point never pools them), 95 % intervals over seeds."""
     from matplotlib.figure import Figure
 
     from . import plot
@@ -300,18 +335,29 @@ def _figures(df, sweep: Sweep, out: Path) -> None:
     ok = df[df["error"] == ""]
     if ok.empty or "e" not in ok:
         return
-    for axis in sweep.axes:
-        s = summarize(ok, [axis])
-        fig = Figure(figsize=(5, 3.5), layout="constrained")
+    varied = [a for a, v in sweep.axes.items() if len(v) > 1]  # a one-value axis is a constant
+    for axis in varied:
+        others = [a for a in varied if a != axis]
+        s = summarize(ok, [axis] + others)
+        fig = Figure(figsize=(7.5 if others else 5.5, 3.6), layout="constrained")
         ax = fig.add_subplot()
-        labels = [str(v) for v in s[axis]]
-        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in s[axis])
-        x = s[axis].astype(float).to_numpy() if numeric else np.arange(len(s))
-        y, lo, hi = s["e_mean"].to_numpy(), s["e_ci_lo"].to_numpy(), s["e_ci_hi"].to_numpy()
-        ax.errorbar(x, y, yerr=[np.nan_to_num(y - lo), np.nan_to_num(hi - y)], marker="o", capsize=3)
+        values = list(dict.fromkeys(s[axis]))
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        groups = s.groupby(others, sort=False) if others else [((), s)]
+        for k, (key, g) in enumerate(groups):
+            key = key if isinstance(key, tuple) else (key,)
+            x = g[axis].astype(float).to_numpy() if numeric else np.array([values.index(v) for v in g[axis]])
+            y, lo, hi = g["e_mean"].to_numpy(), g["e_ci_lo"].to_numpy(), g["e_ci_hi"].to_numpy()
+            label = ", ".join(f"{a} = {v}" for a, v in zip(others, key)) or None
+            ax.errorbar(x, y, yerr=[np.nan_to_num(y - lo), np.nan_to_num(hi - y)], marker="os^vDP"[k % 6],
+                        capsize=3, label=label, color=plot.PALETTE[k % len(plot.PALETTE)])
         if not numeric:
-            ax.set_xticks(x, labels, rotation=20, fontsize=7)
-        ax.set_xlabel(axis)
+            ax.set_xticks(np.arange(len(values)), [str(v) for v in values], rotation=20, fontsize=7)
+        ax.set_xlabel(f"{axis}{_unit(axis)}")
         ax.set_ylabel("void ratio e (mean, 95 % interval)")
-        ax.set_title(f"{sweep.name}: e against {axis}", fontsize=10)
+        if others:
+            ax.legend(fontsize=7, title="other parameters", title_fontsize=7, loc="upper left",
+                      bbox_to_anchor=(1.01, 1.0), frameon=False)
+        n_seeds = len(sweep.seeds)
+        ax.set_title(f"{sweep.name}: e against {axis} ({n_seeds} seeds per point)", fontsize=10)
         plot.save(fig, out / f"e_vs_{axis.replace('.', '_')}.png", dpi=110)
