@@ -359,6 +359,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
         status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic)
+        if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and method == "auto":
+            # The interior point can stall ("Unknown") where the simplex does not: retry with it.
+            timings["slack_ipm_failed"] = time.perf_counter() - t2
+            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "simplex")
         timings["slack"] = time.perf_counter() - t2
         if status != "Optimal":
             raise StabilityError(f"HiGHS could not solve the slack LP: status {status!r} "
