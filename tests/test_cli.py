@@ -230,7 +230,8 @@ def test_example_scene_has_every_key_and_runs(tmp_path, capsys):
     text = capsys.readouterr().out
     data = scene.tomllib.loads(text)
     tables = {"": scene._TOP, "pack": scene._PACK, "measure": scene._MEASURE,
-              "frame": scene._FRAME, "figures": scene._FIGURES, "export": scene._EXPORT}
+              "frame": scene._FRAME, "figures": scene._FIGURES, "export": scene._EXPORT,
+              "settle": scene._SETTLE}
     for section, allowed in tables.items():
         have = data if not section else data[section]
         assert set(allowed) == set(have), (section, set(allowed) ^ set(have))

@@ -159,7 +159,7 @@ def test_csv_reordered_columns_are_read_by_name(saved, tmp_path):
     (lambda L: L[:4] + [L[4].rstrip("\n") + ",7\n"] + L[5:], "line 5: 7 fields, the header has 6"),
     (lambda L: L[:4] + ["a,b,c,floor,-1,-4\n"] + L[5:], "line 5: x, y, r must be numbers"),
     (lambda L: L[:4] + [",".join(L[4].split(",")[:4] + ["1.5", "-4\n"])] + L[5:], "line 5: support_0 and support_1 must be integers"),
-    (lambda L: L[:4] + [",".join(L[4].split(",")[:4] + ["99", "-4\n"])] + L[5:], r"line 5 \(disk 1\).*supports\[1, 0\] = 99"),
+    (lambda L: L[:4] + [",".join(L[4].split(",")[:4] + ["999", "-4\n"])] + L[5:], r"line 5 \(disk 1\).*supports\[1, 0\] = 999"),
     (lambda L: ["# something else\n"] + L[1:], "line 1 must be"),
     (lambda L: [L[0].replace("{", "{{")] + L[1:], "params are not valid JSON"),
     (lambda L: ["# granpack packing; params = [1]\n"] + L[1:], "params must be a JSON object"),

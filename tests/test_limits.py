@@ -230,7 +230,7 @@ def test_core_deposit_checks_onto():
         "nan radius": (ONTO + "r[0] = np.nan; " + CALL, r"onto.radii\[0\] = nan"),
         "stop 4": (ONTO + "st[1] = 4; " + CALL, r"onto.stop_code\[1\] = 4 is not a stop code"),
         "stop -1": (ONTO + "st[0] = -1; " + CALL, r"onto.stop_code\[0\] = -1"),
-        "support forward": (ONTO + "sp[0, 0] = 1; " + CALL, r"onto.supports\[0\]\[0\] = 1 points to no earlier disk"),
+        "support beyond": (ONTO + "sp[0, 0] = 3; " + CALL, r"onto.supports\[0\]\[0\] = 3 points to no other disk"),
         "support self": (ONTO + "sp[1, 1] = 1; " + CALL, r"onto.supports\[1\]\[1\] = 1"),
         "support far": (ONTO + "sp[1, 0] = 10**12; " + CALL, r"onto.supports\[1\]\[0\] = 1000000000000"),
         "support -5": (ONTO + "sp[1, 0] = -5; " + CALL, r"onto.supports\[1\]\[0\] = -5"),

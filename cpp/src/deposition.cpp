@@ -251,12 +251,21 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   return win;
 }
 
-Placement Deposition::drop(double r, double x_drop) {
-  const double tau = tie_tolerance(r, scale_for(r, x_drop));
+void Deposition::set_one_contact_rule(double theta, double cohesion) {
+  tan_theta_ = std::tan(theta);
+  p_.cohesion = cohesion;
+}
+
+Placement Deposition::drop(double r, double x_drop, double y_start) {
+  // A fall from a given centre (settling) may start above every placed disk.
+  const double scale = std::isfinite(y_start)
+                           ? std::max(scale_for(r, x_drop), scene_extent(0.0, x_drop, y_start, r))
+                           : scale_for(r, x_drop);
+  const double tau = tie_tolerance(r, scale);
   const int64_t self = static_cast<int64_t>(disks_.size());
   const long max_events = 100000 + 10 * static_cast<long>(disks_.size());
   Placement out;
-  Vec2 pos{x_drop, kInf};
+  Vec2 pos{x_drop, y_start};
   int64_t exclude = kNoSupport;
   long events = 0;
   bool done = false;
@@ -356,9 +365,10 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
                                   " is not a stop code (0 floor, 1 wall, 2 perched, 3 cradled)");
     for (int k = 0; k < 2; ++k) {
       const int64_t s = onto.supports[2 * i + k];
-      if (s < kNoSupport || s >= static_cast<int64_t>(i))
+      // any other disk: after settling (SPEC 7.2) a disk may rest on one placed after it
+      if (s < kNoSupport || s >= static_cast<int64_t>(m) || s == static_cast<int64_t>(i))
         throw std::invalid_argument(at("onto.supports", i) + "[" + std::to_string(k) + "] = " +
-                                    std::to_string(s) + " points to no earlier disk nor a boundary "
+                                    std::to_string(s) + " points to no other disk nor a boundary "
                                     "(-1 floor, -2 left wall, -3 right wall, -4 none)");
     }
     extent = std::max(extent, scene_extent(0.0, x, y, r));

@@ -6,7 +6,9 @@ import importlib
 
 EXTRAS = {"matplotlib": ("plot", "figures"), "meshio": ("export", "VTK export"),
           "pandas": ("sweep", "sweeps"), "dask.distributed": ("sweep", "sweeps"),
-          "pyarrow": ("sweep", "sweep tables as Parquet"), "tqdm": ("progress", "progress bars")}
+          "pyarrow": ("sweep", "sweep tables as Parquet"), "tqdm": ("progress", "progress bars"),
+          "highspy": ("stability", "the stability check and settling"),
+          "scipy.sparse": ("stability", "the stability check and settling")}
 
 
 def need(module: str):

@@ -77,7 +77,8 @@ class Packing:
         return float((self.centers[:, 1] + self.radii).max()) if self.n else 0.0
 
     def first(self, k: int) -> "Packing":
-        """The packing as it was after its first k disks (supports only point backwards)."""
+        """The packing as it was after its first k disks (of a deposit: there supports only point
+        backwards; a settled packing's disk may rest on a later one, and then this is refused)."""
         k = _validate.integer("k", k, lo=0)
         if k > self.n:
             raise ValueError(f"k must be <= n = {self.n}, got {k}")
@@ -352,7 +353,8 @@ def _check_rows(p: "Packing") -> None:
                    f"(0..{len(STOP_REASONS) - 1}: {', '.join(STOP_REASONS)})", k)
     s = p.supports
     rows = np.arange(p.n)[:, None]
-    ok = ((s >= 0) & (s < rows)) | (s == FLOOR) | (s == NO_SUPPORT)
+    # any other disk: deposition makes supports point backwards, settling (SPEC 7.2) need not
+    ok = ((s >= 0) & (s < p.n) & (s != rows)) | (s == FLOOR) | (s == NO_SUPPORT)
     if p.walls:
         ok |= (s == LEFT_WALL) | (s == RIGHT_WALL)
     k = _validate.first_bad(~ok.all(axis=1))
@@ -360,7 +362,7 @@ def _check_rows(p: "Packing") -> None:
         c = int(np.flatnonzero(~ok[k])[0])
         walls = ", -2 left wall, -3 right wall" if p.walls else " (walls are off)"
         raise _bad(f"Packing: supports[{k}, {c}] = {int(s[k, c])} points at nothing that exists "
-                   f"(allowed: an earlier disk 0..{k - 1}, -1 floor{walls}, -4 none)", k)
+                   f"(allowed: another disk of 0..{p.n - 1}, -1 floor{walls}, -4 none)", k)
     if p.draws is not None:
         k = _validate.first_bad(~((p.draws >= 0) & (p.draws < 1)).all(axis=1))
         if k is not None:
@@ -550,12 +552,17 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
 
 
 def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, seed=None,
-         drop_window=None, walls=True, progress=None) -> Packing:
+         drop_window=None, walls=True, progress=None, settle=None) -> Packing:
     """Pack n disks drawn from ``gradation`` (a Gradation or a preset name "S", "M", "G").
 
     Radii are ``r_max * F^-1(A)``; ``r_max=None`` takes the gradation's own (the presets carry
     the paper's 0.04, 0.15, 0.08). The same seed gives the same packing, bit for bit.
+    ``settle`` ("locked" or "free"; default None: the paper's packing) settles the deposit
+    (granpack.settle, SPEC 7.2); its record is ``packing.settle_record`` and its summary
+    ``packing.params["settle"]``.
     """
+    if settle not in (None, "locked", "free"):
+        raise ValueError(f"settle must be None, 'locked' or 'free', got {settle!r}")
     seed = check_seed(seed)
     # a Generator: record its state before the draws, so the packing can be made again
     # (``numpy.random.Generator(PCG64()).bit_generator.state = params["rng_state"]``)
@@ -569,4 +576,11 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
     if rng_state is not None:
         p.params["rng_state"] = rng_state
     p.draws = draws
+    if settle is not None:
+        from .settle import settle as settle_packing
+
+        p, record = settle_packing(p, rotation=settle)
+        p.params["settle"] = {k: v for k, v in record.summary().items()
+                              if k not in ("unbalanced", "time_s", "released")}
+        p.settle_record = record
     return p

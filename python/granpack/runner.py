@@ -163,13 +163,20 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     finally:
         dep.close()
     timings["deposit"] = time.perf_counter() - t0
+    record = None
+    if scene.settle is not None:
+        from .settle import settle
+
+        t0 = time.perf_counter()
+        packing, record = settle(packing, **scene.settle)
+        timings["settle"] = time.perf_counter() - t0
     summary = {"scene": scene.name, "title": scene.title, "source": scene.source,
                **packing.summary(), "run_time_s": timings["deposit"], "granpack": __version__}
     with folder_lock(out):
         previous = _previous_manifest(out)
         stages = _Stages(scene, packing.n, quiet)
         try:
-            _stages(scene, packing, out, summary, timings, written, stages)
+            _stages(scene, packing, out, summary, timings, written, stages, record)
         finally:
             stages.close()
         summary["timings"] = timings
@@ -205,10 +212,14 @@ def _manifest(out: Path, scene: Scene, written: list, previous: list, quiet: boo
               f"{', '.join(others[:5])}{' ...' if len(others) > 5 else ''}", file=sys.stderr)
 
 
-def _stages(scene, packing, out, summary, timings, written, stages):
+def _stages(scene, packing, out, summary, timings, written, stages, record=None):
     packing.save(out / "packing.csv")
     packing.save(out / "packing.npz")
     written += ["packing.csv", "packing.npz"]
+    if record is not None:
+        summary["settle"] = {k: v for k, v in record.summary().items() if k not in ("unbalanced", "time_s")}
+        _write_json(out / "settle.json", record.summary())
+        written.append("settle.json")
 
     fab = None
     if scene.measure is not None:
@@ -259,6 +270,14 @@ def _stages(scene, packing, out, summary, timings, written, stages):
                 fig = plot.gradation_figure(g, packing.params["r_max"], packing.radii)
             elif name == "rose":
                 fig = plot.rose_figure(fab if fab is not None else measure.fabric(packing))
+            elif name == "settle":
+                fig = plot.settle_figure(record)
+            elif name == "rigid":
+                from .stability import check
+
+                rot = scene.settle.get("rotation", "locked") if scene.settle else "locked"
+                fig = plot.rigid_network_figure(packing, record.final if record is not None else
+                                                check(packing, rotation=rot))
             elif name in ("axial", "shear"):
                 fig = plot.force_network_figure(packing, result, quantity="N" if name == "axial" else "V")
             elif name == "heap":

@@ -1,8 +1,8 @@
 """A scene is one TOML file: the stages it wants and their parameters. Only the stages named
-run: [pack] (always), [measure], [frame], [figures] and [export]. Scenes are checked key by key
-before anything runs: an unknown key, a wrong type or a value out of range is a ValueError naming
-the file, the key, the value and its unit. ``EXAMPLE`` (``granpack scene --example``) is a scene
-with every key, commented; in short:
+run: [pack] (always), [settle], [measure], [frame], [figures] and [export]. Scenes are checked key
+by key before anything runs: an unknown key, a wrong type or a value out of range is a ValueError
+naming the file, the key, the value and its unit. ``EXAMPLE`` (``granpack scene --example``) is a
+scene with every key, commented; in short:
 
     name = "fig12"
     title = "Fig. 12: type M, theta 0.4, under vertical and horizontal loads"
@@ -26,8 +26,12 @@ with every key, commented; in short:
     horizontal = 0.5            # fig12 and side: total horizontal push on the upper third
     supports = "fixed"          # or "slide"
     model = "frame"             # or "truss"
+    [settle]                    # settle the deposit (SPEC 7.2) before measuring; settle.json
+    rotation = "locked"         # or "free"
+    max_rounds = 100
     [figures]                   # PNG figures; without this table only packing.png is drawn
-    draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random", "heap"
+    draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random", "heap",
+                                           # "settle" (needs [settle]), "rigid"
     dpi = 150
     [export]                    # files for other codes (granpack.export)
     to = ["lammps", "vtk"]      # also "xyz" (OVITO), "yade" (x y z r)
@@ -48,7 +52,8 @@ from .gradation import Gradation, resolve
 EXPORTS = {"lammps": "packing.data", "vtk": "packing.vtu", "xyz": "packing.xyz", "yade": "packing.txt"}
 
 _TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict, "figures": dict,
-        "export": dict}
+        "export": dict, "settle": dict}
+_SETTLE = {"rotation": str, "max_rounds": int}
 _PACK = {"n": int, "gradation": (str, dict), "r_max": float, "width": float, "theta": float,
          "cohesion": float, "gs": float, "seed": int, "walls": bool, "drop_window": list}
 _MEASURE = {"window": list, "bins": int, "repose": bool}
@@ -56,7 +61,8 @@ _FRAME = {"G": float, "nu": float, "P": float, "loads": (str, list), "vertical":
           "horizontal": float, "supports": str, "model": str, "ordering": str}
 _FIGURES = {"draw": list, "dpi": int, "window": bool}
 _EXPORT = {"to": (str, list), "types": (str, int, list), "mass": str}
-FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random", "heap")
+FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random", "heap", "settle",
+           "rigid")
 LOADS = ("self-weight", "fig12", "surcharge", "side")
 _GRAD_TABLE = {"sizes": list, "fractions": list, "basis": str, "name": str, "r_max": float,
                "diameters": list, "ratio": list}
@@ -101,6 +107,7 @@ class Scene:
     measure: dict | None = None   # None: the stage does not run
     frame: dict | None = None
     figures: list = field(default_factory=lambda: ["packing"])
+    settle: dict | None = None    # granpack.settle's keywords; None: the stage does not run
     dpi: int = 150
     window: bool = False          # draw the measuring window on packing figures
     figures_asked: bool = False   # a [figures] table: without one, packing.png is optional
@@ -181,6 +188,16 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             if key in frame and frame[key] not in allowed:
                 raise ValueError(f"scene {source}: key 'frame.{key}' must be one of {allowed}, "
                                  f"got {frame[key]!r}")
+    settle = None
+    if "settle" in data:
+        settle = dict(data["settle"])
+        _check(settle, _SETTLE, "settle.", source)
+        if settle.get("rotation", "locked") not in ("locked", "free"):
+            raise ValueError(f"scene {source}: key 'settle.rotation' must be 'locked' or 'free', "
+                             f"got {settle['rotation']!r}")
+        if settle.get("max_rounds", 1) < 1:
+            raise ValueError(f"scene {source}: key 'settle.max_rounds' must be >= 1, "
+                             f"got {settle['max_rounds']!r}")
     figures, dpi = ["packing"], 150
     if "figures" in data:
         _check(data["figures"], _FIGURES, "figures.", source)
@@ -191,6 +208,9 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             if item not in FIGURES:
                 raise ValueError(f"scene {source}: key 'figures.draw' has {item!r}; allowed: "
                                  f"{', '.join(FIGURES)}")
+            if item == "settle" and settle is None:
+                raise ValueError(f"scene {source}: key 'figures.draw' asks for 'settle', which "
+                                 "needs a [settle] table")
             if item in ("axial", "shear") and frame is None:
                 raise ValueError(f"scene {source}: key 'figures.draw' asks for {item!r}, which "
                                  "needs a [frame] table")
@@ -199,7 +219,7 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     return Scene(name=name, title=data.get("title", name), pack=pack, source=source,
                  measure=measure, frame=frame, figures=figures, dpi=dpi,
                  window=data.get("figures", {}).get("window", False), export=export,
-                 figures_asked="figures" in data)
+                 figures_asked="figures" in data, settle=settle)
 
 
 def _fits(pack: dict, g: Gradation, source: str) -> None:
@@ -334,9 +354,15 @@ supports = "fixed"             # or "slide": walls carry only normal force
 model = "frame"                # or "truss": axial members only
 ordering = "auto"              # "auto", "disk-amd", "nd", "amd" or "natural"
 
+[settle]                       # settle.json: re-place what cannot stand (SPEC 7.2) before measuring
+rotation = "free"              # "locked" (disks slide, never roll: the paper's) or "free" (they roll)
+max_rounds = 100               # rounds of check and re-fall, >= 1
+
 [figures]                      # PNG figures; without this table only packing.png is drawn
-draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random", "heap"]
-                               # heap: the surface with straight lines fitted to both flanks
+draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random", "heap", "settle",
+        "rigid"]               # heap: the surface with straight lines fitted to both flanks;
+                               # settle: unbalanced against run time over the rounds (needs
+                               # [settle]); rigid: the rigid compression network (stability.check)
 dpi = 150                      # resolution, in [20, 1200]
 window = true                  # draw the measuring window on packing figures
 

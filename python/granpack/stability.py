@@ -1,0 +1,390 @@
+"""Static stability of a whole packing (SPEC section 7.1): can rigid disks with Coulomb contacts
+(friction angle theta, cohesion C, no tension) hold the packing in equilibrium under its weight?
+
+The check is a linear program solved with HiGHS. Its formulation, chosen for speed (see
+bench/results/stability.md for the alternatives measured):
+
+- Each contact's force is a combination of the two edges of its friction cone plus a bounded
+  cohesive shear: ``N = a + b``, ``T = mu (a - b) + tau`` with ``a, b >= 0``, ``|tau| <= C``,
+  ``mu = tan(theta)``. Every (N, T) with ``N >= 0, |T| <= mu N + C`` has this form and every
+  such form satisfies it, so the Coulomb rows disappear: the LP has only the equilibrium rows
+  (2 per disk, 3 with rotation "free") and bounded columns. With mu = 0 the column b is dropped,
+  with C = 0 the column tau.
+- A feasibility LP first (no objective; HiGHS proves infeasibility in well under a second at
+  10^4 disks). Only when it is infeasible is the L1 slack LP solved (interior point with
+  crossover, so the solution is a vertex):
+  ``min sum(s+ + s-)`` with ``A x + s+ - s- = b``; its optimum over the total weight is
+  ``unbalanced``.
+- The unstable disks are those whose equations carry slack (> 1e-9 of the disk's weight) in
+  the optimal vertex HiGHS returns. The optimum is unique, that set is not: it is the one
+  HiGHS's simplex finds, a deterministic function of the packing.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _validate
+
+ROTATIONS = ("locked", "free")
+_OVERLAP_TOL = 1e-9  # relative to r_i + r_j (or r_i against a wall): beyond it, refuse
+_SLACK_TOL = 1e-9    # relative to a disk's weight: its rows need slack
+_FEAS_TOL = 1e-9     # HiGHS's primal feasibility tolerance, in units of each disk's weight
+
+
+class StabilityError(RuntimeError):
+    """HiGHS could not decide the LP (time limit, numerical trouble): the packing is not known
+    to be stable or unstable."""
+
+
+@dataclass(frozen=True, repr=False)
+class StabilityResult:
+    """The outcome of ``check``. Per contact (in the order of ``Packing.contacts()``): ``i``,
+    ``j``, ``normal``, ``N`` (compression >= 0), ``T`` (tangential, along t = (-n_y, n_x)) and
+    ``margin = N tan(theta) + C - |T|`` (>= 0 up to the LP tolerance). ``unstable`` lists the
+    disks whose equilibrium rows needed slack; ``slack`` is each disk's total slack (a force).
+    ``residual`` is the L1 norm of (applied loads + contact forces) over all disks and all
+    equations, divided by the total weight: the LP's own accuracy (for a stable packing it is
+    what the forces fail equilibrium by; for an unstable one it includes ``unbalanced``)."""
+
+    stable: bool
+    unbalanced: float
+    unstable: np.ndarray
+    slack: np.ndarray
+    i: np.ndarray
+    j: np.ndarray
+    normal: np.ndarray
+    N: np.ndarray
+    T: np.ndarray
+    margin: np.ndarray
+    rotation: str
+    status: str
+    residual: float
+    total_weight: float
+    timings: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        t = self.timings.get("total", float("nan"))
+        return (f"StabilityResult(stable={self.stable}, unbalanced={self.unbalanced:.3g}, "
+                f"unstable={self.unstable.size} disks, contacts={self.N.size}, "
+                f"rotation={self.rotation!r}, status={self.status!r}, residual={self.residual:.1e}, "
+                f"time={t:.3g} s)")
+
+    def summary(self) -> dict:
+        return {"stable": self.stable, "unbalanced": self.unbalanced,
+                "unstable": int(self.unstable.size), "contacts": int(self.N.size),
+                "rotation": self.rotation, "status": self.status, "residual": self.residual,
+                "timings": dict(self.timings)}
+
+
+def _weights_and_loads(packing, loads):
+    """Applied (N, 3) loads (Fx, Fy, M): self-weight by default, else the given loads."""
+    from . import loads as L
+
+    if loads is None:
+        f = np.zeros((packing.n, 3))
+        f[:, 1] = -packing.gs * np.pi * packing.radii**2
+        return f
+    try:
+        return L.nodal(packing, loads)
+    except ValueError as e:
+        raise ValueError(f"loads: {e}") from None
+
+
+def _refuse_overlaps(packing, c) -> None:
+    scale = np.where(c.j >= 0, packing.radii[c.i] + packing.radii[np.maximum(c.j, 0)],
+                     packing.radii[c.i])
+    over = -c.gap / scale
+    if over.size and over.max() > _OVERLAP_TOL:
+        k = int(np.argmax(over))
+        what = f"disk {int(c.j[k])}" if c.j[k] >= 0 else {-1: "the floor", -2: "the left wall",
+                                                           -3: "the right wall"}[int(c.j[k])]
+        raise ValueError(f"packing: disk {int(c.i[k])} overlaps {what} by {float(-c.gap[k]):.3g} "
+                         f"({float(over[k]):.3g} of the radii), the largest overlap; check needs "
+                         "disks that touch but do not overlap")
+
+
+def assemble(packing, contacts, rotation: str):
+    """The equilibrium matrix (CSC, rows: fx, fy[, m/r] per disk; columns a, [b], [tau] per
+    contact) in vectorised NumPy, and the column layout."""
+    import scipy.sparse as sp
+
+    n, m = packing.n, len(contacts)
+    mu, C = float(np.tan(packing.theta)), packing.cohesion
+    dof = 2 if rotation == "locked" else 3
+    i, j = contacts.i, contacts.j
+    nx, ny = contacts.normal[:, 0], contacts.normal[:, 1]
+    # Force on disk i of unit N and unit T (on j: the opposite); moment/r of unit T: +1 on both.
+    # Column "a" is N = 1, T = mu; "b" is N = 1, T = -mu; the cohesive shear tau = t+ - t-
+    # (each in [0, C], so that a column at its bound 0 carries no force) T = +1 and T = -1.
+    cols = [(1.0, mu), (1.0, -mu)] if mu > 0 else [(1.0, 0.0)]
+    if C > 0:
+        cols += [(0.0, 1.0), (0.0, -1.0)]
+    disk_j = j >= 0
+    rows, colidx, vals = [], [], []
+    for k, (cn, ct) in enumerate(cols):
+        col = k * m + np.arange(m)
+        fx = -cn * nx - ct * ny
+        fy = -cn * ny + ct * nx
+        rows += [dof * i, dof * i + 1, dof * j[disk_j], dof * j[disk_j] + 1]
+        colidx += [col, col, col[disk_j], col[disk_j]]
+        vals += [fx, fy, -fx[disk_j], -fy[disk_j]]
+        if dof == 3 and ct != 0.0:
+            rows += [dof * i + 2, dof * j[disk_j] + 2]
+            colidx += [col, col[disk_j]]
+            vals += [np.full(m, ct), np.full(int(disk_j.sum()), ct)]
+    A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(colidx))),
+                      shape=(dof * n, len(cols) * m))
+    lower = np.zeros(A.shape[1])
+    upper = np.full(A.shape[1], np.inf)
+    if C > 0:
+        upper[-2 * m:] = C
+    return A, lower, upper, cols
+
+
+def _warm_basis(packing, c, cols, dof, target):
+    """A starting basis for the slack LP from the deposition's own structure: top down, each
+    disk passes what it carries (its load and what the disks above pass to it) to its recorded
+    supports, through dof columns of its support contacts when a non-negative solution exists,
+    else it keeps it as slack on its own rows. The basis matrix is then block triangular and
+    non-singular; HiGHS's simplex starts from it. ``target`` (n, dof): each disk's load in the
+    LP's units. Returns the basic column of the slack LP for every row."""
+    from itertools import combinations
+
+    n, m, nt = packing.n, len(c), len(cols)
+    nx, ny = c.normal[:, 0], c.normal[:, 1]
+    # Each column's force (and moment/r) on disk i; on disk j the force is opposite, the moment equal.
+    on_i = np.zeros((m, nt, dof))
+    for t, (cn, ct) in enumerate(cols):
+        on_i[:, t, 0] = -cn * nx - ct * ny
+        on_i[:, t, 1] = -cn * ny + ct * nx
+        if dof == 3:
+            on_i[:, t, 2] = ct
+    on_j = on_i.copy()
+    on_j[:, :, :2] *= -1.0
+    # The contact of each recorded support.
+    key = c.i * (n + 4) + (c.j + 4)
+    by_key = np.argsort(key)
+    skey = key[by_key]
+    k = np.repeat(np.arange(n), 2)
+    s = packing.supports.ravel()
+    lo, hi = np.where(s >= 0, np.minimum(k, s), k), np.where(s >= 0, np.maximum(k, s), s)
+    want = lo * (n + 4) + (hi + 4)
+    pos = np.minimum(np.searchsorted(skey, want), max(m - 1, 0))
+    found = (s != -4) & (s != k) & (m > 0) & (skey[pos] == want if m else False)
+    contact = np.where(found, by_key[pos], -1).reshape(n, 2).tolist()
+    ci, cj = c.i.tolist(), c.j.tolist()
+    F = target.copy()
+    basic = np.empty(n * dof, np.int64)
+    ncol, rows = nt * m, n * dof
+    for d in np.argsort(-packing.centers[:, 1], kind="stable").tolist():
+        cand = []  # (column, vector on d, other disk, vector on it)
+        for q in contact[d]:
+            if q < 0:
+                continue
+            mine, other = (on_i, cj[q]) if ci[q] == d else (on_j, ci[q])
+            theirs = on_j if ci[q] == d else on_i
+            for t in range(nt):
+                cand.append((t * m + q, mine[q, t], other, theirs[q, t]))
+        chosen = None
+        for combo in combinations(cand, dof):
+            B = np.column_stack([v for _, v, _, _ in combo])
+            if abs(np.linalg.det(B)) < 1e-12:
+                continue
+            z = np.linalg.solve(B, F[d])
+            if np.all(z >= -1e-12):
+                chosen = combo, z
+                break
+        if chosen is None:  # slack on its own rows: it passes nothing on
+            basic[d * dof:(d + 1) * dof] = ncol + np.arange(d * dof, (d + 1) * dof) + \
+                np.where(F[d] >= 0, 0, rows)
+            continue
+        combo, z = chosen
+        for (col, _, other, vec), zz in zip(combo, z):
+            if other >= 0:
+                F[other] -= vec * zz
+        basic[d * dof:(d + 1) * dof] = [col for col, _, _, _ in combo]
+    return basic
+
+
+_quiet = []
+_WARM_STRATEGY = [4]  # HiGHS's primal simplex from a warm basis (1: dual)
+_LAST_INFO = {}
+
+
+def _new_highs():
+    """A silent Highs. The first one made in a process prints HiGHS's banner on the C stdout
+    before any option can be set: that one is made with fd 1 pointed at /dev/null."""
+    import os
+    import sys
+
+    import highspy
+
+    if _quiet:
+        return highspy.Highs()
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            h = highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+    _quiet.append(True)
+    return h
+
+
+def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None):
+    """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
+    ``basic``: the basic column of every row, to start the simplex from."""
+    import highspy
+
+    h = _new_highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("time_limit", float(time_limit))
+    h.setOptionValue("primal_feasibility_tolerance", _FEAS_TOL)
+    if method != "auto":
+        h.setOptionValue("solver", method)
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
+    lp.col_cost_ = np.asarray(cost, dtype=np.float64)
+    lp.col_lower_, lp.col_upper_ = lower, upper
+    lp.row_lower_ = lp.row_upper_ = b
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = A.indices.astype(np.int32)
+    lp.a_matrix_.value_ = A.data
+    h.passModel(lp)
+    if basic is not None:
+        st = np.full(A.shape[1], highspy.HighsBasisStatus.kLower, dtype=object)
+        st[basic] = highspy.HighsBasisStatus.kBasic
+        basis = highspy.HighsBasis()
+        basis.col_status = st.tolist()
+        basis.row_status = [highspy.HighsBasisStatus.kLower] * A.shape[0]
+        basis.valid = True
+        h.setBasis(basis)
+        if method != "ipm":
+            h.setOptionValue("simplex_strategy", _WARM_STRATEGY[0])
+    # HiGHS runs in its own thread (it releases the GIL) so that Ctrl-C can cancel it.
+    thread = h.startSolve()
+    try:
+        while not h.wait(0.05)[0]:
+            pass
+    except KeyboardInterrupt:
+        h.cancelSolve()
+        h.wait()
+        raise
+    finally:
+        thread.join()
+    status = h.modelStatusToString(h.getModelStatus())
+    _LAST_INFO.update(iterations=h.getInfo().simplex_iteration_count)
+    x = np.asarray(h.getSolution().col_value) if status == "Optimal" else None
+    return status, x
+
+
+def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
+          method: str = "auto", feasibility_first: bool = True, warm_start: bool = True,
+          contacts=None) -> StabilityResult:
+    """Is the packing statically stable (SPEC section 7.1)?
+
+    rotation: "locked" (disks slide but never roll: the paper's assumption) or "free" (disks
+    also roll: a moment equation per disk). loads: None (self-weight) or what
+    ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of Fx, Fy, M). theta, C and Gs come
+    from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
+    method: HiGHS's "simplex", "ipm" or "auto" (HiGHS's choice for the feasibility LP, interior
+    point with crossover for the slack LP: the fastest measured). feasibility_first=False solves the
+    slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
+    simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
+    supports (measured: it helps with rotation "free", not "locked"). Raises StabilityError when
+    HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
+    """
+    from ._extras import need
+
+    need("highspy")
+    need("scipy.sparse")
+    t0 = time.perf_counter()
+    if rotation not in ROTATIONS:
+        raise ValueError(f"rotation must be one of {ROTATIONS}, got {rotation!r}")
+    if method not in ("auto", "simplex", "ipm"):
+        raise ValueError(f"method must be 'auto', 'simplex' or 'ipm', got {method!r}")
+    time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
+    if packing.n == 0:
+        raise ValueError("packing has no disks: there is nothing to check")
+    f = _weights_and_loads(packing, loads)
+    c = packing.contacts() if contacts is None else contacts
+    _refuse_overlaps(packing, c)
+    A, lower, upper, cols = assemble(packing, c, rotation)
+    n, m, dof = packing.n, len(c), A.shape[0] // packing.n
+    weight = packing.gs * np.pi * packing.radii**2
+    total = float(weight.sum())
+    wbar = total / n  # forces in units of the mean weight ...
+    row_w = np.repeat(weight, dof)  # ... and each disk's rows over its own weight, so that
+    # HiGHS's tolerances are the same fraction of every disk's weight, small or large
+    import scipy.sparse as sp
+
+    As = (sp.diags(wbar / row_w) @ A).tocsc()
+    rhs = -f[:, :dof].copy()
+    if dof == 3:
+        rhs[:, 2] /= packing.radii  # a moment equation over the radius: a force at the rim
+    b = rhs.ravel() / row_w
+    lo_s, up_s = lower / wbar, upper / wbar
+    t1 = time.perf_counter()
+    timings = {"assemble": t1 - t0}
+
+    x = None
+    if feasibility_first:
+        status, x = _highs_solve(As, b, lo_s, up_s, np.zeros(A.shape[1]), time_limit, method)
+        timings["feasibility"] = time.perf_counter() - t1
+        if status == "Time limit reached":
+            raise StabilityError(f"HiGHS could not decide the stability LP: status {status!r} "
+                                 f"(time_limit={time_limit} s); the packing is not known to be stable")
+        # Any other undecided status ("Unknown": numerical trouble): the slack LP, always
+        # feasible and bounded, decides instead.
+    slack = signed = np.zeros(dof * n)
+    if x is None:
+        t2 = time.perf_counter()
+        rows = A.shape[0]
+        S = sp.hstack([As, sp.identity(rows, format="csc"), -sp.identity(rows, format="csc")],
+                      format="csc")
+        lo2 = np.concatenate([lo_s, np.zeros(2 * rows)])
+        up2 = np.concatenate([up_s, np.full(2 * rows, np.inf)])
+        cost = np.concatenate([np.zeros(A.shape[1]), row_w / total, row_w / total])
+        # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
+        slack_method = "ipm" if method == "auto" else method
+        basic = None
+        if warm_start and slack_method != "ipm":
+            basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
+            timings["warm_basis"] = time.perf_counter() - t2
+        status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic)
+        if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and method == "auto":
+            # The interior point can stall ("Unknown") where the simplex does not: retry with it.
+            timings["slack_ipm_failed"] = time.perf_counter() - t2
+            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "simplex")
+        timings["slack"] = time.perf_counter() - t2
+        if status != "Optimal":
+            raise StabilityError(f"HiGHS could not solve the slack LP: status {status!r} "
+                                 f"(time_limit={time_limit} s); the packing is not known to be stable")
+        x = y[:A.shape[1]]
+        sp_, sm_ = y[A.shape[1]:A.shape[1] + rows] * row_w, y[A.shape[1] + rows:] * row_w
+        slack, signed = sp_ + sm_, sp_ - sm_
+    # Recover N and T from the cone-edge columns.
+    parts = x.reshape(len(cols), m) * wbar
+    N = sum(cn * p for (cn, _), p in zip(cols, parts))
+    T = sum(ct * p for (_, ct), p in zip(cols, parts))
+    N = np.maximum(N, 0.0)
+    mu = float(np.tan(packing.theta))
+    margin = N * mu + packing.cohesion - np.abs(T)
+    resid = A @ x * wbar + signed - rhs.ravel()
+    per_disk = slack.reshape(n, dof).sum(axis=1)
+    unbalanced = float(slack.sum() / total)
+    unstable = np.flatnonzero(per_disk > _SLACK_TOL * weight)
+    stable = unstable.size == 0
+    timings["total"] = time.perf_counter() - t0
+    return StabilityResult(stable=bool(stable), unbalanced=unbalanced, unstable=unstable,
+                           slack=per_disk, i=c.i, j=c.j, normal=c.normal, N=N, T=T, margin=margin,
+                           rotation=rotation, status="feasible" if stable else "infeasible",
+                           residual=float(np.abs(resid).sum() / total), total_weight=total,
+                           timings=timings)
