@@ -295,11 +295,12 @@ def test_csv_files_read_with_pandas(tmp_path):
     import granpack
 
     p = granpack.Packing.load(tmp_path / "o" / "packing.npz")
-    # as the README shows; exact (round_trip) on every pandas, not only on pandas >= 3
-    df = pd.read_csv(tmp_path / "o" / "packing.csv", comment="#", float_precision="round_trip")
+    # as the README shows; pandas before 3.0 parses floats exactly only when asked to
+    exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    df = pd.read_csv(tmp_path / "o" / "packing.csv", comment="#", **exact)
     assert list(df.columns) == ["x", "y", "r", "stop", "support_0", "support_1"]
     assert (df["x"].to_numpy() == p.centers[:, 0]).all() and (df["stop"] == p.stop).all()
-    m = pd.read_csv(tmp_path / "o" / "members.csv", float_precision="round_trip")
+    m = pd.read_csv(tmp_path / "o" / "members.csv", **exact)
     disk = m["j"] >= 0
     np_ = __import__("numpy")
     np_.testing.assert_array_equal(m[["x_i", "y_i"]].to_numpy(), p.centers[m["i"]])
