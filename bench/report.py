@@ -10,8 +10,8 @@ machine, the command and the date.
 
 A stage is a function registered with @stage("name"): it takes `quick` and returns a Stage (rows
 of measurements, the error metrics to plot against time, and how to group rows into curves).
-Stability checking joins by itself when `granpack.stability` is importable; settling, or any
-other stage, is one more registered function.
+Stability checking and settling join by themselves when `granpack.stability` is importable; any
+other stage is one more registered function.
 """
 from __future__ import annotations
 
@@ -283,6 +283,35 @@ if importlib.util.find_spec("granpack.stability") is not None:
             columns=[("stable", "stable")],
             notes=("`stability.check(pack(N, 'G', r_max=0.4/sqrt(N), theta=0.4, seed=1), "
                    "method=...)`, rotation locked, one run each."))
+
+
+    @stage("settling")
+    def settling_stage(quick):
+        import granpack
+        from granpack import settle
+
+        sizes = [100] if quick else [300, 1_000, 3_000]
+        rows = []
+        for n in sizes:
+            p = granpack.pack(n, "S", theta=0.4, seed=1)
+            for rotation in ("locked", "free"):
+                _, rec = settle(p, rotation=rotation, max_rounds=20 if quick else 100)
+                for k in range(rec.round.size):  # one point per round: its error, the time so far
+                    rows.append(dict(method=f"settle, rotation {rotation}", curve=f"{rotation}, N = {n:,}",
+                                     n=n, order=k, point=f"{k}", time=max(float(rec.time[k]), 1e-6),
+                                     unbalanced=float(rec.unbalanced[k]),
+                                     released=int(rec.released[k]), stable=bool(rec.stable[k])))
+                print(f"  settling N={n} {rotation}: {rec.rounds} rounds, {rec.stop_reason}", flush=True)
+        return Stage(
+            title="Settling: unbalanced against run time, round by round",
+            rows=rows,
+            metrics=[("unbalanced", "unbalanced / total weight")],
+            columns=[("released", "released"), ("stable", "stable")],
+            point_label="round",
+            notes=("`granpack.settle(pack(N, 'S', theta=0.4, seed=1), rotation=...)`; each point is "
+                   "one round: the packing's unbalanced (SPEC 7.1) after it, against the run time "
+                   "so far (round 0: the deposit as given). A stable round has unbalanced 0, drawn "
+                   f"at {FLOOR_PLOT:g}."))
 
 
 # ---------------------------------------------------------------------------------------------
