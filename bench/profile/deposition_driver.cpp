@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <random>
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
   };
   double best = 1e300, best_cpu = 1e300, height = 0.0;
+  uint64_t digest = 1469598103934665603ull;  // FNV-1a of the result's bytes: builds must agree bit for bit
   for (int k = 0; k < repeats; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu();
@@ -48,7 +50,14 @@ int main(int argc, char** argv) {
     best = std::min(best, t);
     height = 0.0;
     for (size_t i = 0; i < n; ++i) height = std::max(height, res.arrays.centres[2 * i + 1] + res.arrays.radii[i]);
+    digest = 1469598103934665603ull;
+    auto mix = [&](const void* p, size_t bytes) {
+      for (size_t b = 0; b < bytes; ++b) digest = (digest ^ static_cast<const unsigned char*>(p)[b]) * 1099511628211ull;
+    };
+    mix(res.arrays.centres.data(), 8 * res.arrays.centres.size());
+    mix(res.arrays.stop.data(), res.arrays.stop.size());
+    mix(res.arrays.supports.data(), 8 * res.arrays.supports.size());
   }
-  std::printf("n %zu width %.3f height %.3f, best of %d: wall %.4f s, CPU %.4f s\n", n, width, height,
-              repeats, best, best_cpu);
+  std::printf("n %zu width %.3f height %.3f, best of %d: wall %.4f s, CPU %.4f s, digest %016llx\n", n, width,
+              height, repeats, best, best_cpu, static_cast<unsigned long long>(digest));
 }

@@ -59,7 +59,6 @@ void Deposition::reserve(size_t n) {
   stop_.reserve(n);
   supports_.reserve(2 * n);
   seen_.reserve(n);
-  grid_.reserve(n);
 }
 
 PackingArrays Deposition::release() {
@@ -105,8 +104,10 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
         if (kv.first >= c_lo && kv.first <= c_hi) held_.push_back({kv.first, &kv.second});
     }
     const int64_t c_mid = std::clamp(L.col_of(x), c_lo, c_hi);
-    const int64_t count = walk ? static_cast<int64_t>(held_.size())
-                               : 2 * std::max(c_mid - c_lo, c_hi - c_mid) + 1;
+    const int64_t count = walk ? static_cast<int64_t>(held_.size()) : c_hi - c_lo + 1;
+    // Rounding in the landing bound below: a few units of the scene scale (every |y| and landing
+    // height is within extent_ + reach), and a relative 1e-9 of the reach to spare.
+    const double margin = 1e-9 * reach + 16.0 * kEps * (extent_ + 2.0 * reach);
     for (int64_t k = 0; k < count; ++k) {
       int64_t c;
       const GridColumn* col;
@@ -114,33 +115,51 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
         c = held_[k].first;
         col = held_[k].second;
       } else {
-        c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
-        if (c < c_lo || c > c_hi) continue;
-        col = L.column(c);
-        if (!col) continue;
+        // c_mid, then alternately right and left of it while both sides last, then the rest.
+        const int64_t right = c_hi - c_mid, left = c_mid - c_lo, both = 2 * std::min(left, right);
+        if (k <= both)
+          c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
+        else
+          c = right > left ? c_mid + (k - left) : c_mid - (k - right);
+        if (!L.sparse) {
+          col = &L.cols[static_cast<size_t>(c - L.col0)];  // within range: clamp_cols
+        } else if (!(col = L.column(c))) {
+          continue;
+        }
       }
       const double top = col->top;
       if (top == -kInf || top + r < best - tau) continue;  // a landing here is at most top + r
-      const double edge = std::max({0.0, c * L.h - x, x - (c + 1) * L.h});
+      // The nearest a centre in this column can be to x, less what rounding in the column's
+      // bounds and its disks' assignment to it can hide.
+      const double ch = c * L.h;
+      const double edge = std::max({0.0, ch - x, x - (ch + L.h)}) - 8.0 * kEps * (std::fabs(x) + std::fabs(ch) + L.h);
       if (edge >= reach) continue;
-      const double rise = std::sqrt((reach - edge) * (reach + edge));  // max landing above a centre
-      // Centres in this column lie at most top - r_min high.
-      const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top - L.r_min, y0 + tau)),
-                                               col->row_end() - 1);
-      for (int64_t row = row_hi; row >= col->row0; --row) {
-        // Centres in this row lie below (row + 1) h (a relative 1e-9 covers rounding in row_of).
-        if ((row + 1) * L.h * (1.0 + 1e-9) + rise < best - tau) break;
-        for (int32_t id = col->rows[row - col->row0]; id >= 0; id = grid_.next(id)) {
-          if (id == exclude) continue;
-          const Disk& d = disks_[id];
-          const Vec2 b{d.x, d.y};
-          const double reach_b = r + d.r;
-          // Grazing (to within the tie tolerance): the fall does not press on it.
-          if (std::fabs(x - b.x) >= reach_b - tau) continue;
-          const double yc = landing_height(x, b.x, b.y, reach_b);
-          if (yc > y0 + tau || yc < best - tau) continue;
-          cands.push_back({yc, kRankDisk, id});
-          best = std::max(best, yc);
+      const double e = std::max(edge, 0.0);
+      const double rise = std::sqrt((reach - e) * (reach + e));  // max landing above a centre
+      // The disks from the highest down; past the first centre lower than best - tau - rise
+      // (with a margin for rounding) no landing can come within the tie of the best.
+      const double below = tau + rise + margin;
+      double stop_y = best - below;
+      const GridItem* items = col->items.data();
+      size_t i = col->items.size();
+      if (y0 != kInf) {  // a fall again, from a finite height: skip the disks above it
+        const int64_t row = std::min<int64_t>(L.row_of(y0 + tau), col->row_end() - 1);
+        i = row < col->row0 ? 0 : col->at_row(row + 1);
+        while (i > 0 && items[i - 1].y > y0 + tau) --i;
+      }
+      while (i > 0) {
+        const GridItem& d = items[--i];
+        if (d.y < stop_y) break;
+        if (d.id == exclude) continue;
+        const double reach_b = r + d.r;
+        // Grazing (to within the tie tolerance): the fall does not press on it.
+        if (std::fabs(x - d.x) >= reach_b - tau) continue;
+        const double yc = landing_height(x, d.x, d.y, reach_b);
+        if (yc > y0 + tau || yc < best - tau) continue;
+        cands.push_back({yc, kRankDisk, d.id});
+        if (yc > best) {
+          best = yc;
+          stop_y = best - below;
         }
       }
     }
@@ -200,10 +219,10 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   const Vec2 p_end = arc_point(b, reach, s, std::min(a_max, kHalfPi));
   const double box_x0 = std::min(pos.x, p_end.x), box_x1 = std::max(pos.x, p_end.x);
   const double box_y0 = std::min(pos.y, p_end.y), box_y1 = std::max(pos.y, p_end.y);
-  auto consider = [&](int32_t id) {
+  auto consider = [&](const GridItem& d) {
+    const int32_t id = d.id;
     if (id == on || seen_[id] == stamp_) return;
     seen_[id] = stamp_;
-    const Disk& d = disks_[id];
     const Vec2 c{d.x, d.y};
     const double reach_c = r + d.r;
     const double ox = std::max({box_x0 - c.x, 0.0, c.x - box_x1});
@@ -239,7 +258,7 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
     const double hi = std::min(lo + step, a_max);
     const Vec2 p_lo = arc_point(b, reach, s, lo), p_hi = arc_point(b, reach, s, hi);
     const double grow = r + 2.0 * tau;
-    grid_.visit_box(std::min({p_lo.x, p_hi.x, pos.x}) - grow, std::max({p_lo.x, p_hi.x, pos.x}) + grow,
+    grid_.visit_items(std::min({p_lo.x, p_hi.x, pos.x}) - grow, std::max({p_lo.x, p_hi.x, pos.x}) + grow,
                     std::min({p_lo.y, p_hi.y, pos.y}) - grow, std::max({p_lo.y, p_hi.y, pos.y}) + grow,
                     consider);
     if (first_disk <= hi || hi >= a_max) break;

@@ -86,25 +86,28 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
       throw std::length_error("disks spread over too many empty grid cells in height");
     row_cells_ += add;
   };
-  if (col->rows.empty()) {
+  if (col->empty()) {
     charge(1);
     col->row0 = row;
-    col->rows.assign(1, -1);
+    col->start.assign(2, 0);
   } else if (row < col->row0) {
-    const int64_t size = static_cast<int64_t>(col->rows.size());
+    const int64_t size = col->row_end() - col->row0;
     const int64_t new0 = std::max<int64_t>(0, std::min(row, col->row0 - size));
     charge(static_cast<size_t>(col->row0 - new0));
-    col->rows.insert(col->rows.begin(), static_cast<size_t>(col->row0 - new0), -1);
+    col->start.insert(col->start.begin(), static_cast<size_t>(col->row0 - new0), 0u);  // empty rows
     col->row0 = new0;
   } else if (row >= col->row_end()) {
     charge(static_cast<size_t>(row + 1 - col->row_end()));
-    col->rows.resize(static_cast<size_t>(row + 1 - col->row0), -1);
+    col->start.resize(static_cast<size_t>(row + 2 - col->row0), static_cast<uint32_t>(col->items.size()));
   }
   ++inserted_;
-  if (static_cast<int32_t>(next_.size()) <= id) next_.resize(static_cast<size_t>(id) + 1, -1);
-  int32_t& head = col->rows[static_cast<size_t>(row - col->row0)];
-  next_[id] = head;
-  head = id;
+  // Into its row, after the disks of that row no higher than it (the column stays sorted by y,
+  // since rows are monotone in y); a new disk is mostly near the column's top, so few move.
+  const size_t kr = static_cast<size_t>(row - col->row0);
+  size_t pos = col->start[kr + 1];
+  while (pos > col->start[kr] && col->items[pos - 1].y > y) --pos;
+  col->items.insert(col->items.begin() + static_cast<std::ptrdiff_t>(pos), GridItem{x, y, r, id});
+  for (size_t j = kr + 1; j < col->start.size(); ++j) ++col->start[j];
   col->top = std::max(col->top, y + r);
   L.r_min = L.count == 0 ? r : std::min(L.r_min, r);
   ++L.count;
@@ -113,7 +116,6 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
 void DiskGrid::clear() {
   row_cells_ = inserted_ = 0;
   std::vector<GridLevel>().swap(levels_);
-  std::vector<int32_t>().swap(next_);
 }
 
 }  // namespace granpack

@@ -1,7 +1,8 @@
 // Spatial index for a growing set of disks: one uniform grid per radius octave, so that a query
 // around a small disk never scans a cell sized for the largest one and a big disk never sits in
-// thousands of small cells. Each cell is an intrusive singly linked list of disk ids; each grid
-// column keeps the highest disk top in it, so a fall can start near the surface.
+// thousands of small cells. Each grid column holds its disks contiguously, sorted by height (so a
+// fall scans one array from the surface down and stops at the first disk too low to matter), with
+// an offset per row cell for box queries, and keeps the highest disk top in it.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -13,12 +14,23 @@
 
 namespace granpack {
 
+// A disk as the grid holds it: its geometry beside its id, so a scan touches no other array.
+struct GridItem {
+  double x, y, r;
+  int32_t id;
+};
+
 struct GridColumn {
-  // rows[k] = head disk id of the cell in row row0 + k, or -1: from the column's lowest disk up,
-  // so that small disks resting high on big ones do not fill the column from the floor.
+  // items: the column's disks in order of height y. Row cells from the column's lowest disk up
+  // (so that small disks resting high on big ones do not fill the column from the floor): the
+  // disks of row row0 + k are items[start[k] .. start[k + 1]); start has one entry per row + 1.
   int64_t row0 = 0;
-  std::vector<int32_t> rows;
-  int64_t row_end() const { return row0 + static_cast<int64_t>(rows.size()); }
+  std::vector<uint32_t> start;
+  std::vector<GridItem> items;
+  int64_t row_end() const { return row0 + static_cast<int64_t>(start.size()) - 1; }
+  bool empty() const { return start.empty(); }
+  // First item of row `row` (row0 <= row <= row_end()).
+  size_t at_row(int64_t row) const { return start[static_cast<size_t>(row - row0)]; }
   double top = -std::numeric_limits<double>::infinity();  // max(y + r) in the column
 };
 
@@ -81,14 +93,17 @@ class DiskGrid {
   void insert(int32_t id, double x, double y, double r);
   // Frees all memory (the grid is empty afterwards).
   void clear();
-  void reserve(size_t n) { next_.reserve(n); }
-  int32_t next(int32_t id) const { return next_[id]; }
   const std::vector<GridLevel>& levels() const { return levels_; }
 
   // Calls f(id) for every disk whose circle may meet the box [xlo, xhi] x [ylo, yhi]
   // (a superset: disks whose centres lie within the box grown by their level's radius bound).
   template <class F>
   void visit_box(double xlo, double xhi, double ylo, double yhi, F&& f) const {
+    visit_items(xlo, xhi, ylo, yhi, [&f](const GridItem& it) { f(it.id); });
+  }
+  // The same, calling f(item) with the disk's geometry.
+  template <class F>
+  void visit_items(double xlo, double xhi, double ylo, double yhi, F&& f) const {
     for (const GridLevel& L : levels_) {
       if (L.count == 0) continue;
       int64_t c_lo = L.col_of(xlo - L.r_bound), c_hi = L.col_of(xhi + L.r_bound);
@@ -109,9 +124,12 @@ class DiskGrid {
  private:
   template <class F>
   void visit_rows(const GridColumn& col, int64_t r_lo, int64_t r_hi, F& f) const {
+    if (col.empty()) return;
     const int64_t top_row = std::min<int64_t>(r_hi, col.row_end() - 1);
-    for (int64_t row = std::max<int64_t>(r_lo, col.row0); row <= top_row; ++row)
-      for (int32_t id = col.rows[row - col.row0]; id >= 0; id = next_[id]) f(id);
+    const int64_t low_row = std::max<int64_t>(r_lo, col.row0);
+    if (low_row > top_row) return;
+    const GridItem* it = col.items.data();
+    for (size_t k = col.at_row(low_row), end = col.at_row(top_row + 1); k < end; ++k) f(it[k]);
   }
   int octave_of(double r) const;
   int level_of(double r) const;
@@ -121,7 +139,6 @@ class DiskGrid {
   size_t expected_ = 0;            // disks expected in all (for the dense/sparse choice)
   std::vector<double> cell_area_;  // per level: the area per disk expected, or 0
   std::vector<GridLevel> levels_;
-  std::vector<int32_t> next_;
   // Row cells allocated in all columns. A pile fills about one cell per disk; disks scattered
   // over a height of millions of cells (a hand-made packing) would fill memory instead, so past
   // a budget insert() throws std::length_error and the caller does without the grid.
