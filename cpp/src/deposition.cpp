@@ -172,9 +172,13 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
 // Coulomb check of SPEC 3.3 for a disk resting at angle a from the top of its support, divided
 // by the weight W: W sin a <= W cos a tan(theta) + C. Without cohesion W drops out (a weight
 // that under- or overflows cannot decide); with it, C / W may be 0 or infinite, as it should.
-bool Deposition::stable_on(double r, double a) const {
-  const double c_per_w = p_.cohesion == 0.0 ? 0.0 : p_.cohesion / (p_.gs * kPi * r * r);
-  return std::sin(a) <= std::cos(a) * tan_theta_ + c_per_w;
+// The angle is not needed: with the centre offset (u, v) = (|dx|, dy) from the support, at
+// distance d, sin a = u / d and cos a = v / d, so the test is u <= v tan(theta) + (C / W) d --
+// no libm call unless there is cohesion (one sqrt).
+bool Deposition::stable_on(double r, double u, double v) const {
+  if (p_.cohesion == 0.0) return u <= v * tan_theta_;
+  const double c_per_w = p_.cohesion / (p_.gs * kPi * r * r);
+  return u <= v * tan_theta_ + c_per_w * std::sqrt(u * u + v * v);
 }
 
 Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a0, double tau,
@@ -293,13 +297,13 @@ Placement Deposition::drop(double r, double x_drop) {
                                  " did not come to rest after " + std::to_string(max_events) +
                                  " events (a bug: please report its radii and drops)");
       const Vec2 b = centre(on);
-      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
-      if (stable_on(r, a0)) {
+      if (stable_on(r, std::fabs(pos.x - b.x), pos.y - b.y)) {
         out.stop = Stop::Perched;
         out.support[0] = on;
         done = true;
         break;
       }
+      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
       const double reach = r + disks_[on].r;
       const int s = pos.x - b.x >= 0.0 ? 1 : -1;
       double a = a0;

@@ -79,7 +79,7 @@ class Deposition {
   };
   Candidate fall(double r, Vec2& pos, int64_t exclude, double tau) const;
   Candidate slide(double r, Vec2 pos, int64_t on, double a0, double tau, double& a_event) const;
-  bool stable_on(double r, double a) const;
+  bool stable_on(double r, double u, double v) const;
   Vec2 centre(int64_t i) const { return {disks_[i].x, disks_[i].y}; }
 
   DepositionParams p_;

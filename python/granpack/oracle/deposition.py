@@ -169,9 +169,12 @@ def _place(disks, r, x, scene, scale):
         # Rest on disk `on`; slide while the Coulomb check fails.
         while True:
             bx, by, rb = disks[on]
-            a0 = math.atan2(abs(ax - bx), ay - by)
-            if math.sin(a0) <= math.cos(a0) * tan_theta + c_over_w:
+            # sine and cosine of the rest angle (from the upward vertical) from the centres
+            dx, dy = abs(ax - bx), ay - by
+            d = math.hypot(dx, dy)
+            if dx / d <= dy / d * tan_theta + c_over_w:
                 return (ax, ay), PERCHED, (on, NO_SUPPORT)
+            a0 = math.atan2(dx, dy)
             side = 1 if ax - bx >= 0 else -1
             reach = r + rb
             tau_a = tau / reach
