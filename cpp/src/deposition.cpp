@@ -58,13 +58,11 @@ void Deposition::reserve(size_t n) {
   disks_.reserve(n);
   stop_.reserve(n);
   supports_.reserve(2 * n);
-  seen_.reserve(n);
 }
 
 PackingArrays Deposition::release() {
   // Free the index first: the outputs are then built within the engine's own peak.
   grid_.clear();
-  std::vector<uint32_t>().swap(seen_);
   PackingArrays a;
   a.centres.resize(2 * disks_.size());
   a.radii.resize(disks_.size());
@@ -215,9 +213,6 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
 
   // Disks: walk the arc in growing sub-arcs and stop at the first one that holds an event.
   double first_disk = kInf;
-  // Sub-arc boxes overlap: a stamp per disk makes each candidate count once per slide.
-  if (++stamp_ == 0) std::fill(seen_.begin(), seen_.end(), 0u), stamp_ = 1;
-  if (seen_.size() < disks_.size()) seen_.resize(disks_.size(), 0u);
   // The whole remaining arc lies in this box (x and y are monotone on the quadrant): a disk
   // whose contact circle misses the box cannot be met, and needs no trigonometry.
   const Vec2 p_end = arc_point(b, reach, s, std::min(a_max, kHalfPi));
@@ -225,8 +220,7 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   const double box_y0 = std::min(pos.y, p_end.y), box_y1 = std::max(pos.y, p_end.y);
   auto consider = [&](const GridItem& d) {
     const int32_t id = d.id;
-    if (id == on || seen_[id] == stamp_) return;
-    seen_[id] = stamp_;
+    if (id == on) return;
     const Vec2 c{d.x, d.y};
     const double reach_c = r + d.r;
     const double ox = std::max({box_x0 - c.x, 0.0, c.x - box_x1});
@@ -258,13 +252,17 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   // First sub-arc: a radius of A long, or 1/64 rad when that is not much longer (a small disk on
   // a big one would otherwise scan a box of thousands of its own cells at once).
   double lo = a0, step = std::max(r / reach, std::min(1.0 / 64.0, 8.0 * r / reach));
+  // The sub-arcs' boxes grow from the start point: each holds the arc so far (x and y are
+  // monotone on the quadrant, and pos is the arc's start to within the tie, which the margin
+  // 2 tau covers), and the grid visits each disk once over all of them.
+  visited_.clear();
+  double x0 = pos.x, x1 = pos.x, y0 = pos.y, y1 = pos.y;
+  const double grow = r + 2.0 * tau;
   while (true) {
     const double hi = std::min(lo + step, a_max);
-    const Vec2 p_lo = arc_point(b, reach, s, lo), p_hi = arc_point(b, reach, s, hi);
-    const double grow = r + 2.0 * tau;
-    grid_.visit_items(std::min({p_lo.x, p_hi.x, pos.x}) - grow, std::max({p_lo.x, p_hi.x, pos.x}) + grow,
-                    std::min({p_lo.y, p_hi.y, pos.y}) - grow, std::max({p_lo.y, p_hi.y, pos.y}) + grow,
-                    consider);
+    const Vec2 p_hi = arc_point(b, reach, s, hi);
+    x0 = std::min(x0, p_hi.x), x1 = std::max(x1, p_hi.x), y0 = std::min(y0, p_hi.y), y1 = std::max(y1, p_hi.y);
+    grid_.visit_growing(x0 - grow, x1 + grow, y0 - grow, y1 + grow, visited_, consider);
     if (first_disk <= hi || hi >= a_max) break;
     lo = hi;
     step *= 2.0;

@@ -92,8 +92,7 @@ class Deposition {
   double extent_;     // scene_extent of the placed disks (the width, with walls)
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
   mutable std::vector<std::pair<int64_t, const GridColumn*>> held_;
-  mutable std::vector<uint32_t> seen_;                    // per disk: last slide that examined it
-  mutable uint32_t stamp_ = 0;
+  mutable std::vector<DiskGrid::Visited> visited_;       // cells a slide's sub-arcs covered
 };
 
 // Deposits n disks in order onto `onto` (may be empty). progress(k) is called every few

@@ -121,6 +121,45 @@ class DiskGrid {
     }
   }
 
+  // The cells a query visited in one level (none at first).
+  struct Visited {
+    int64_t c_lo = 1, c_hi = 0, r_lo = 1, r_hi = 0;
+  };
+  // visit_items for a box that contains the previous box given with the same `seen` (one entry
+  // per level, cleared for a new query): f only for the disks in cells that the earlier boxes
+  // did not cover, so each disk is visited once while the box grows; then records this box.
+  template <class F>
+  void visit_growing(double xlo, double xhi, double ylo, double yhi, std::vector<Visited>& seen,
+                     F&& f) const {
+    if (seen.size() < levels_.size()) seen.resize(levels_.size());
+    for (size_t j = 0; j < levels_.size(); ++j) {
+      const GridLevel& L = levels_[j];
+      if (L.count == 0) continue;
+      int64_t c_lo = L.col_of(xlo - L.r_bound), c_hi = L.col_of(xhi + L.r_bound);
+      if (!L.clamp_cols(c_lo, c_hi)) continue;
+      const int64_t r_lo = L.row_of(ylo - L.r_bound), r_hi = L.row_of(yhi + L.r_bound);
+      const Visited v = seen[j];
+      auto column = [&](int64_t c, const GridColumn& col) {
+        if (c >= v.c_lo && c <= v.c_hi) {  // its rows v.r_lo .. v.r_hi are done
+          visit_rows(col, r_lo, std::min(r_hi, v.r_lo - 1), f);
+          visit_rows(col, std::max(r_lo, v.r_hi + 1), r_hi, f);
+        } else {
+          visit_rows(col, r_lo, r_hi, f);
+        }
+      };
+      if (L.sparse_range(c_lo, c_hi)) {
+        for (const auto& kv : L.by_col)
+          if (kv.first >= c_lo && kv.first <= c_hi) column(kv.first, kv.second);
+      } else {
+        for (int64_t c = c_lo; c <= c_hi; ++c) {
+          const GridColumn* col = L.column(c);
+          if (col) column(c, *col);
+        }
+      }
+      seen[j] = {c_lo, c_hi, r_lo, r_hi};
+    }
+  }
+
  private:
   template <class F>
   void visit_rows(const GridColumn& col, int64_t r_lo, int64_t r_hi, F& f) const {
