@@ -4,7 +4,7 @@
 //
 //   g++ -O3 -g -std=c++17 -Icpp/include bench/profile/deposition_driver.cpp cpp/src/deposition.cpp \
 //       cpp/src/grid.cpp -o /tmp/deposition_driver
-//   /tmp/deposition_driver 100000 [repeats]
+//   /tmp/deposition_driver 100000 [repeats] [radius ratio]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +19,8 @@
 int main(int argc, char** argv) {
   const size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 100000;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 1;
-  const double r_lo = 0.02, r_hi = 0.08;
+  // argv[3] (optional): the radius ratio, r_lo = r_hi / ratio (the scene: 4).
+  const double r_hi = 0.08, r_lo = r_hi / (argc > 3 ? std::atof(argv[3]) : 4.0);
   // disk area / packing fraction 0.64 (measured at theta 0.4) = box area; square box.
   const double mean_r2 = (r_hi * r_hi * r_hi - r_lo * r_lo * r_lo) / (3.0 * (r_hi - r_lo));
   const double width = std::sqrt(static_cast<double>(n) * M_PI * mean_r2 / 0.64);

@@ -16,11 +16,17 @@ DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi, const double* radii, 
   std::vector<size_t> count(kMaxLevels, 0);
   for (size_t i = 0; i < n; ++i)
     if (radii[i] > 0.0) ++count[octave_of(radii[i])];
-  // An octave with under 5 % of the disks joins the larger octave above it (its level keeps the
-  // larger radius bound, which is still an upper bound for its disks).
+  // A level spans at least two octaves (radii within a factor 4: measured faster than one octave
+  // per level, since every level costs each query its own index arithmetic and columns), and an
+  // octave with under 5 % of the disks joins the larger octave above it as well (the level keeps
+  // the larger radius bound, which is still an upper bound for its disks).
   const double sparse = 0.05 * static_cast<double>(n);
-  for (int k = 0; k < kMaxLevels; ++k)
-    octave_level_[k] = (k > 0 && static_cast<double>(count[k]) < sparse) ? octave_level_[k - 1] : k;
+  int first = 0;  // the level's largest octave
+  for (int k = 0; k < kMaxLevels; ++k) {
+    const bool join = k > 0 && (static_cast<double>(count[k]) < sparse || k - first < 2);
+    octave_level_[k] = join ? octave_level_[k - 1] : k;
+    if (!join) first = k;
+  }
   // Cells at least as large as the area per disk of their level (the packed area estimated at a
   // solid fraction of 0.8): a sparse level of small disks would otherwise be mostly empty cells,
   // costing memory and scan time.

@@ -1,4 +1,4 @@
-// Spatial index for a growing set of disks: one uniform grid per radius octave, so that a query
+// Spatial index for a growing set of disks: one uniform grid per two radius octaves, so that a query
 // around a small disk never scans a cell sized for the largest one and a big disk never sits in
 // thousands of small cells. Each grid column holds its disks contiguously, sorted by height (so a
 // fall scans one array from the surface down and stops at the first disk too low to matter), with
