@@ -36,7 +36,7 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
   DiskGrid grid(r_big, x_lo, x_hi, r, n);
   bool use_grid = true;
   try {
-    for (size_t k = 0; k < n; ++k) grid.insert(static_cast<int32_t>(k), c[2 * k], c[2 * k + 1], r[k]);
+    grid.insert_all(c, r, n);
   } catch (const std::length_error&) {
     grid.clear();
     use_grid = false;

@@ -54,6 +54,19 @@ void Deposition::add_placed(double r, const Placement& p) {
   extent_ = std::max(extent_, scene_extent(0.0, p.centre.x, p.centre.y, r));
 }
 
+void Deposition::add_placed(const PackingArrays& onto) {
+  grid_.insert_all(onto.centres.data(), onto.radii.data(), onto.size());
+  for (size_t i = 0; i < onto.size(); ++i) {
+    const double x = onto.centres[2 * i], y = onto.centres[2 * i + 1], r = onto.radii[i];
+    disks_.push_back({x, y, r});
+    stop_.push_back(onto.stop[i]);
+    supports_.push_back(onto.supports[2 * i]);
+    supports_.push_back(onto.supports[2 * i + 1]);
+    top_ = std::max(top_, y + r);
+    extent_ = std::max(extent_, scene_extent(0.0, x, y, r));
+  }
+}
+
 void Deposition::reserve(size_t n) {
   disks_.reserve(n);
   stop_.reserve(n);
@@ -427,20 +440,12 @@ DepositionResult deposit(const DepositionParams& params, const double* radii,
   }
   Deposition dep(params, r_big, x_lo, x_hi, radii, n);
   dep.reserve(n + m);
-  for (size_t i = 0; i < m; ++i) {
-    Placement p;
-    p.centre = {onto.centres[2 * i], onto.centres[2 * i + 1]};
-    p.stop = static_cast<Stop>(onto.stop[i]);
-    p.support[0] = onto.supports[2 * i];
-    p.support[1] = onto.supports[2 * i + 1];
-    try {
-      dep.add_placed(onto.radii[i], p);
-    } catch (const std::length_error&) {
-      throw std::invalid_argument(
-          "onto: its disks are scattered over far more height than they fill (disk " +
-          std::to_string(i) + " at y = " + fmt_double(p.centre.y) +
-          "): not a deposited packing, and too sparse for the spatial index");
-    }
+  try {
+    dep.add_placed(onto);
+  } catch (const std::length_error&) {
+    throw std::invalid_argument(
+        "onto: its disks are scattered over far more height than they fill: not a deposited "
+        "packing, and too sparse for the spatial index");
   }
   constexpr size_t kProgressEvery = 4096;
   for (size_t i = 0; i < n; ++i) {

@@ -113,14 +113,30 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
   size_t pos = col->start[kr + 1];
   while (pos > col->start[kr] && col->items[pos - 1].y > y) --pos;
   col->items.insert(col->items.begin() + static_cast<std::ptrdiff_t>(pos), GridItem{x, y, r, id});
+  moved_ += col->items.size() - 1 - pos;
   for (size_t j = kr + 1; j < col->start.size(); ++j) ++col->start[j];
   col->top = std::max(col->top, y + r);
   L.r_min = L.count == 0 ? r : std::min(L.r_min, r);
   ++L.count;
 }
 
+void DiskGrid::insert_all(const double* centres, const double* radii, size_t n) {
+  size_t k = 0;
+  for (; k < n; ++k) {
+    insert(static_cast<int32_t>(k), centres[2 * k], centres[2 * k + 1], radii[k]);
+    if (moved_ > 16 * k + 4096) break;
+  }
+  if (k == n) return;
+  clear();
+  std::vector<int32_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = static_cast<int32_t>(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int32_t a, int32_t b) { return centres[2 * a + 1] < centres[2 * b + 1]; });
+  for (const int32_t i : order) insert(i, centres[2 * i], centres[2 * i + 1], radii[i]);
+}
+
 void DiskGrid::clear() {
-  row_cells_ = inserted_ = 0;
+  row_cells_ = inserted_ = moved_ = 0;
   std::vector<GridLevel>().swap(levels_);
 }
 

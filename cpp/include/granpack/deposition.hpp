@@ -55,6 +55,8 @@ class Deposition {
 
   // Adds an already placed disk (continuing onto an existing packing); no checks.
   void add_placed(double r, const Placement& p);
+  // Adds the disks of a packing, in its order, into an empty Deposition (no checks).
+  void add_placed(const PackingArrays& onto);
   // Drops one disk of radius r at abscissa x_drop and places it; returns where it stopped.
   Placement drop(double r, double x_drop);
 

@@ -91,6 +91,10 @@ class DiskGrid {
   DiskGrid(double r_big, double x_lo, double x_hi, const double* radii = nullptr, size_t n = 0);
 
   void insert(int32_t id, double x, double y, double r);
+  // Inserts disks 0..n-1 (centres interleaved x, y) into an empty grid: in the given order while
+  // that is cheap (a packing listed as it was deposited), else -- a shuffled list would move
+  // O(column) disks per insert -- cleared and inserted again in order of height.
+  void insert_all(const double* centres, const double* radii, size_t n);
   // Frees all memory (the grid is empty afterwards).
   void clear();
   const std::vector<GridLevel>& levels() const { return levels_; }
@@ -182,6 +186,7 @@ class DiskGrid {
   // over a height of millions of cells (a hand-made packing) would fill memory instead, so past
   // a budget insert() throws std::length_error and the caller does without the grid.
   size_t row_cells_ = 0, inserted_ = 0;
+  size_t moved_ = 0;  // disks moved up a column by inserts below them
 };
 
 }  // namespace granpack
