@@ -4,10 +4,11 @@
 //
 //   g++ -O3 -g -std=c++17 -Icpp/include bench/profile/deposition_driver.cpp cpp/src/deposition.cpp \
 //       cpp/src/grid.cpp -o /tmp/deposition_driver
-//   /tmp/deposition_driver 100000 [repeats]
+//   /tmp/deposition_driver 100000 [repeats] [radius ratio]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <random>
@@ -18,7 +19,8 @@
 int main(int argc, char** argv) {
   const size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 100000;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 1;
-  const double r_lo = 0.02, r_hi = 0.08;
+  // argv[3] (optional): the radius ratio, r_lo = r_hi / ratio (the scene: 4).
+  const double r_hi = 0.08, r_lo = r_hi / (argc > 3 ? std::atof(argv[3]) : 4.0);
   // disk area / packing fraction 0.64 (measured at theta 0.4) = box area; square box.
   const double mean_r2 = (r_hi * r_hi * r_hi - r_lo * r_lo * r_lo) / (3.0 * (r_hi - r_lo));
   const double width = std::sqrt(static_cast<double>(n) * M_PI * mean_r2 / 0.64);
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
   };
   double best = 1e300, best_cpu = 1e300, height = 0.0;
+  uint64_t digest = 1469598103934665603ull;  // FNV-1a of the result's bytes: builds must agree bit for bit
   for (int k = 0; k < repeats; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu();
@@ -48,7 +51,14 @@ int main(int argc, char** argv) {
     best = std::min(best, t);
     height = 0.0;
     for (size_t i = 0; i < n; ++i) height = std::max(height, res.arrays.centres[2 * i + 1] + res.arrays.radii[i]);
+    digest = 1469598103934665603ull;
+    auto mix = [&](const void* p, size_t bytes) {
+      for (size_t b = 0; b < bytes; ++b) digest = (digest ^ static_cast<const unsigned char*>(p)[b]) * 1099511628211ull;
+    };
+    mix(res.arrays.centres.data(), 8 * res.arrays.centres.size());
+    mix(res.arrays.stop.data(), res.arrays.stop.size());
+    mix(res.arrays.supports.data(), 8 * res.arrays.supports.size());
   }
-  std::printf("n %zu width %.3f height %.3f, best of %d: wall %.4f s, CPU %.4f s\n", n, width, height,
-              repeats, best, best_cpu);
+  std::printf("n %zu width %.3f height %.3f, best of %d: wall %.4f s, CPU %.4f s, digest %016llx\n", n, width,
+              height, repeats, best, best_cpu, static_cast<unsigned long long>(digest));
 }

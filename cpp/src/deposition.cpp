@@ -54,18 +54,28 @@ void Deposition::add_placed(double r, const Placement& p) {
   extent_ = std::max(extent_, scene_extent(0.0, p.centre.x, p.centre.y, r));
 }
 
+void Deposition::add_placed(const PackingArrays& onto) {
+  grid_.insert_all(onto.centres.data(), onto.radii.data(), onto.size());
+  for (size_t i = 0; i < onto.size(); ++i) {
+    const double x = onto.centres[2 * i], y = onto.centres[2 * i + 1], r = onto.radii[i];
+    disks_.push_back({x, y, r});
+    stop_.push_back(onto.stop[i]);
+    supports_.push_back(onto.supports[2 * i]);
+    supports_.push_back(onto.supports[2 * i + 1]);
+    top_ = std::max(top_, y + r);
+    extent_ = std::max(extent_, scene_extent(0.0, x, y, r));
+  }
+}
+
 void Deposition::reserve(size_t n) {
   disks_.reserve(n);
   stop_.reserve(n);
   supports_.reserve(2 * n);
-  seen_.reserve(n);
-  grid_.reserve(n);
 }
 
 PackingArrays Deposition::release() {
   // Free the index first: the outputs are then built within the engine's own peak.
   grid_.clear();
-  std::vector<uint32_t>().swap(seen_);
   PackingArrays a;
   a.centres.resize(2 * disks_.size());
   a.radii.resize(disks_.size());
@@ -105,8 +115,10 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
         if (kv.first >= c_lo && kv.first <= c_hi) held_.push_back({kv.first, &kv.second});
     }
     const int64_t c_mid = std::clamp(L.col_of(x), c_lo, c_hi);
-    const int64_t count = walk ? static_cast<int64_t>(held_.size())
-                               : 2 * std::max(c_mid - c_lo, c_hi - c_mid) + 1;
+    const int64_t count = walk ? static_cast<int64_t>(held_.size()) : c_hi - c_lo + 1;
+    // Rounding in the landing bound below: a few units of the scene scale (every |y| and landing
+    // height is within extent_ + reach), and a relative 1e-9 of the reach to spare.
+    const double margin = 1e-9 * reach + 16.0 * kEps * (extent_ + 2.0 * reach);
     for (int64_t k = 0; k < count; ++k) {
       int64_t c;
       const GridColumn* col;
@@ -114,33 +126,51 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
         c = held_[k].first;
         col = held_[k].second;
       } else {
-        c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
-        if (c < c_lo || c > c_hi) continue;
-        col = L.column(c);
-        if (!col) continue;
+        // c_mid, then alternately right and left of it while both sides last, then the rest.
+        const int64_t right = c_hi - c_mid, left = c_mid - c_lo, both = 2 * std::min(left, right);
+        if (k <= both)
+          c = k % 2 == 0 ? c_mid + k / 2 : c_mid - (k + 1) / 2;
+        else
+          c = right > left ? c_mid + (k - left) : c_mid - (k - right);
+        if (!L.sparse) {
+          col = &L.cols[static_cast<size_t>(c - L.col0)];  // within range: clamp_cols
+        } else if (!(col = L.column(c))) {
+          continue;
+        }
       }
       const double top = col->top;
       if (top == -kInf || top + r < best - tau) continue;  // a landing here is at most top + r
-      const double edge = std::max({0.0, c * L.h - x, x - (c + 1) * L.h});
+      // The nearest a centre in this column can be to x, less what rounding in the column's
+      // bounds and its disks' assignment to it can hide.
+      const double ch = c * L.h;
+      const double edge = std::max({0.0, ch - x, x - (ch + L.h)}) - 8.0 * kEps * (std::fabs(x) + std::fabs(ch) + L.h);
       if (edge >= reach) continue;
-      const double rise = std::sqrt((reach - edge) * (reach + edge));  // max landing above a centre
-      // Centres in this column lie at most top - r_min high.
-      const int64_t row_hi = std::min<int64_t>(L.row_of(std::min(top - L.r_min, y0 + tau)),
-                                               col->row_end() - 1);
-      for (int64_t row = row_hi; row >= col->row0; --row) {
-        // Centres in this row lie below (row + 1) h (a relative 1e-9 covers rounding in row_of).
-        if ((row + 1) * L.h * (1.0 + 1e-9) + rise < best - tau) break;
-        for (int32_t id = col->rows[row - col->row0]; id >= 0; id = grid_.next(id)) {
-          if (id == exclude) continue;
-          const Disk& d = disks_[id];
-          const Vec2 b{d.x, d.y};
-          const double reach_b = r + d.r;
-          // Grazing (to within the tie tolerance): the fall does not press on it.
-          if (std::fabs(x - b.x) >= reach_b - tau) continue;
-          const double yc = landing_height(x, b.x, b.y, reach_b);
-          if (yc > y0 + tau || yc < best - tau) continue;
-          cands.push_back({yc, kRankDisk, id});
-          best = std::max(best, yc);
+      const double e = std::max(edge, 0.0);
+      const double rise = std::sqrt((reach - e) * (reach + e));  // max landing above a centre
+      // The disks from the highest down; past the first centre lower than best - tau - rise
+      // (with a margin for rounding) no landing can come within the tie of the best.
+      const double below = tau + rise + margin;
+      double stop_y = best - below;
+      const GridItem* items = col->items.data();
+      size_t i = col->items.size();
+      if (y0 != kInf) {  // a fall again, from a finite height: skip the disks above it
+        const int64_t row = std::min<int64_t>(L.row_of(y0 + tau), col->row_end() - 1);
+        i = row < col->row0 ? 0 : col->at_row(row + 1);
+        while (i > 0 && items[i - 1].y > y0 + tau) --i;
+      }
+      while (i > 0) {
+        const GridItem& d = items[--i];
+        if (d.y < stop_y) break;
+        if (d.id == exclude) continue;
+        const double reach_b = r + d.r;
+        // Grazing (to within the tie tolerance): the fall does not press on it.
+        if (std::fabs(x - d.x) >= reach_b - tau) continue;
+        const double yc = landing_height(x, d.x, d.y, reach_b);
+        if (yc > y0 + tau || yc < best - tau) continue;
+        cands.push_back({yc, kRankDisk, d.id});
+        if (yc > best) {
+          best = yc;
+          stop_y = best - below;
         }
       }
     }
@@ -153,9 +183,13 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
 // Coulomb check of SPEC 3.3 for a disk resting at angle a from the top of its support, divided
 // by the weight W: W sin a <= W cos a tan(theta) + C. Without cohesion W drops out (a weight
 // that under- or overflows cannot decide); with it, C / W may be 0 or infinite, as it should.
-bool Deposition::stable_on(double r, double a) const {
-  const double c_per_w = p_.cohesion == 0.0 ? 0.0 : p_.cohesion / (p_.gs * kPi * r * r);
-  return std::sin(a) <= std::cos(a) * tan_theta_ + c_per_w;
+// The angle is not needed: with the centre offset (u, v) = (|dx|, dy) from the support, at
+// distance d, sin a = u / d and cos a = v / d, so the test is u <= v tan(theta) + (C / W) d --
+// no libm call unless there is cohesion (one sqrt).
+bool Deposition::stable_on(double r, double u, double v) const {
+  if (p_.cohesion == 0.0) return u <= v * tan_theta_;
+  const double c_per_w = p_.cohesion / (p_.gs * kPi * r * r);
+  return u <= v * tan_theta_ + c_per_w * std::sqrt(u * u + v * v);
 }
 
 Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a0, double tau,
@@ -192,18 +226,14 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
 
   // Disks: walk the arc in growing sub-arcs and stop at the first one that holds an event.
   double first_disk = kInf;
-  // Sub-arc boxes overlap: a stamp per disk makes each candidate count once per slide.
-  if (++stamp_ == 0) std::fill(seen_.begin(), seen_.end(), 0u), stamp_ = 1;
-  if (seen_.size() < disks_.size()) seen_.resize(disks_.size(), 0u);
   // The whole remaining arc lies in this box (x and y are monotone on the quadrant): a disk
   // whose contact circle misses the box cannot be met, and needs no trigonometry.
   const Vec2 p_end = arc_point(b, reach, s, std::min(a_max, kHalfPi));
   const double box_x0 = std::min(pos.x, p_end.x), box_x1 = std::max(pos.x, p_end.x);
   const double box_y0 = std::min(pos.y, p_end.y), box_y1 = std::max(pos.y, p_end.y);
-  auto consider = [&](int32_t id) {
-    if (id == on || seen_[id] == stamp_) return;
-    seen_[id] = stamp_;
-    const Disk& d = disks_[id];
+  auto consider = [&](const GridItem& d) {
+    const int32_t id = d.id;
+    if (id == on) return;
     const Vec2 c{d.x, d.y};
     const double reach_c = r + d.r;
     const double ox = std::max({box_x0 - c.x, 0.0, c.x - box_x1});
@@ -235,13 +265,17 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
   // First sub-arc: a radius of A long, or 1/64 rad when that is not much longer (a small disk on
   // a big one would otherwise scan a box of thousands of its own cells at once).
   double lo = a0, step = std::max(r / reach, std::min(1.0 / 64.0, 8.0 * r / reach));
+  // The sub-arcs' boxes grow from the start point: each holds the arc so far (x and y are
+  // monotone on the quadrant, and pos is the arc's start to within the tie, which the margin
+  // 2 tau covers), and the grid visits each disk once over all of them.
+  visited_.clear();
+  double x0 = pos.x, x1 = pos.x, y0 = pos.y, y1 = pos.y;
+  const double grow = r + 2.0 * tau;
   while (true) {
     const double hi = std::min(lo + step, a_max);
-    const Vec2 p_lo = arc_point(b, reach, s, lo), p_hi = arc_point(b, reach, s, hi);
-    const double grow = r + 2.0 * tau;
-    grid_.visit_box(std::min({p_lo.x, p_hi.x, pos.x}) - grow, std::max({p_lo.x, p_hi.x, pos.x}) + grow,
-                    std::min({p_lo.y, p_hi.y, pos.y}) - grow, std::max({p_lo.y, p_hi.y, pos.y}) + grow,
-                    consider);
+    const Vec2 p_hi = arc_point(b, reach, s, hi);
+    x0 = std::min(x0, p_hi.x), x1 = std::max(x1, p_hi.x), y0 = std::min(y0, p_hi.y), y1 = std::max(y1, p_hi.y);
+    grid_.visit_growing(x0 - grow, x1 + grow, y0 - grow, y1 + grow, visited_, consider);
     if (first_disk <= hi || hi >= a_max) break;
     lo = hi;
     step *= 2.0;
@@ -283,13 +317,13 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
                                  " did not come to rest after " + std::to_string(max_events) +
                                  " events (a bug: please report its radii and drops)");
       const Vec2 b = centre(on);
-      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
-      if (stable_on(r, a0)) {
+      if (stable_on(r, std::fabs(pos.x - b.x), pos.y - b.y)) {
         out.stop = Stop::Perched;
         out.support[0] = on;
         done = true;
         break;
       }
+      const double a0 = std::atan2(std::fabs(pos.x - b.x), pos.y - b.y);
       const double reach = r + disks_[on].r;
       const int s = pos.x - b.x >= 0.0 ? 1 : -1;
       double a = a0;
@@ -416,20 +450,12 @@ DepositionResult deposit(const DepositionParams& params, const double* radii,
   }
   Deposition dep(params, r_big, x_lo, x_hi, radii, n);
   dep.reserve(n + m);
-  for (size_t i = 0; i < m; ++i) {
-    Placement p;
-    p.centre = {onto.centres[2 * i], onto.centres[2 * i + 1]};
-    p.stop = static_cast<Stop>(onto.stop[i]);
-    p.support[0] = onto.supports[2 * i];
-    p.support[1] = onto.supports[2 * i + 1];
-    try {
-      dep.add_placed(onto.radii[i], p);
-    } catch (const std::length_error&) {
-      throw std::invalid_argument(
-          "onto: its disks are scattered over far more height than they fill (disk " +
-          std::to_string(i) + " at y = " + fmt_double(p.centre.y) +
-          "): not a deposited packing, and too sparse for the spatial index");
-    }
+  try {
+    dep.add_placed(onto);
+  } catch (const std::length_error&) {
+    throw std::invalid_argument(
+        "onto: its disks are scattered over far more height than they fill: not a deposited "
+        "packing, and too sparse for the spatial index");
   }
   constexpr size_t kProgressEvery = 4096;
   for (size_t i = 0; i < n; ++i) {

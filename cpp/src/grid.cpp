@@ -16,11 +16,17 @@ DiskGrid::DiskGrid(double r_big, double x_lo, double x_hi, const double* radii, 
   std::vector<size_t> count(kMaxLevels, 0);
   for (size_t i = 0; i < n; ++i)
     if (radii[i] > 0.0) ++count[octave_of(radii[i])];
-  // An octave with under 5 % of the disks joins the larger octave above it (its level keeps the
-  // larger radius bound, which is still an upper bound for its disks).
+  // A level spans at least two octaves (radii within a factor 4: measured faster than one octave
+  // per level, since every level costs each query its own index arithmetic and columns), and an
+  // octave with under 5 % of the disks joins the larger octave above it as well (the level keeps
+  // the larger radius bound, which is still an upper bound for its disks).
   const double sparse = 0.05 * static_cast<double>(n);
-  for (int k = 0; k < kMaxLevels; ++k)
-    octave_level_[k] = (k > 0 && static_cast<double>(count[k]) < sparse) ? octave_level_[k - 1] : k;
+  int first = 0;  // the level's largest octave
+  for (int k = 0; k < kMaxLevels; ++k) {
+    const bool join = k > 0 && (static_cast<double>(count[k]) < sparse || k - first < 2);
+    octave_level_[k] = join ? octave_level_[k - 1] : k;
+    if (!join) first = k;
+  }
   // Cells at least as large as the area per disk of their level (the packed area estimated at a
   // solid fraction of 0.8): a sparse level of small disks would otherwise be mostly empty cells,
   // costing memory and scan time.
@@ -86,34 +92,52 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
       throw std::length_error("disks spread over too many empty grid cells in height");
     row_cells_ += add;
   };
-  if (col->rows.empty()) {
+  if (col->empty()) {
     charge(1);
     col->row0 = row;
-    col->rows.assign(1, -1);
+    col->start.assign(2, 0);
   } else if (row < col->row0) {
-    const int64_t size = static_cast<int64_t>(col->rows.size());
+    const int64_t size = col->row_end() - col->row0;
     const int64_t new0 = std::max<int64_t>(0, std::min(row, col->row0 - size));
     charge(static_cast<size_t>(col->row0 - new0));
-    col->rows.insert(col->rows.begin(), static_cast<size_t>(col->row0 - new0), -1);
+    col->start.insert(col->start.begin(), static_cast<size_t>(col->row0 - new0), 0u);  // empty rows
     col->row0 = new0;
   } else if (row >= col->row_end()) {
     charge(static_cast<size_t>(row + 1 - col->row_end()));
-    col->rows.resize(static_cast<size_t>(row + 1 - col->row0), -1);
+    col->start.resize(static_cast<size_t>(row + 2 - col->row0), static_cast<uint32_t>(col->items.size()));
   }
   ++inserted_;
-  if (static_cast<int32_t>(next_.size()) <= id) next_.resize(static_cast<size_t>(id) + 1, -1);
-  int32_t& head = col->rows[static_cast<size_t>(row - col->row0)];
-  next_[id] = head;
-  head = id;
+  // Into its row, after the disks of that row no higher than it (the column stays sorted by y,
+  // since rows are monotone in y); a new disk is mostly near the column's top, so few move.
+  const size_t kr = static_cast<size_t>(row - col->row0);
+  size_t pos = col->start[kr + 1];
+  while (pos > col->start[kr] && col->items[pos - 1].y > y) --pos;
+  col->items.insert(col->items.begin() + static_cast<std::ptrdiff_t>(pos), GridItem{x, y, r, id});
+  moved_ += col->items.size() - 1 - pos;
+  for (size_t j = kr + 1; j < col->start.size(); ++j) ++col->start[j];
   col->top = std::max(col->top, y + r);
   L.r_min = L.count == 0 ? r : std::min(L.r_min, r);
   ++L.count;
 }
 
+void DiskGrid::insert_all(const double* centres, const double* radii, size_t n) {
+  size_t k = 0;
+  for (; k < n; ++k) {
+    insert(static_cast<int32_t>(k), centres[2 * k], centres[2 * k + 1], radii[k]);
+    if (moved_ > 16 * k + 4096) break;
+  }
+  if (k == n) return;
+  clear();
+  std::vector<int32_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = static_cast<int32_t>(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int32_t a, int32_t b) { return centres[2 * a + 1] < centres[2 * b + 1]; });
+  for (const int32_t i : order) insert(i, centres[2 * i], centres[2 * i + 1], radii[i]);
+}
+
 void DiskGrid::clear() {
-  row_cells_ = inserted_ = 0;
+  row_cells_ = inserted_ = moved_ = 0;
   std::vector<GridLevel>().swap(levels_);
-  std::vector<int32_t>().swap(next_);
 }
 
 }  // namespace granpack

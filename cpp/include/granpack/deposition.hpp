@@ -56,6 +56,8 @@ class Deposition {
 
   // Adds an already placed disk (continuing onto an existing packing); no checks.
   void add_placed(double r, const Placement& p);
+  // Adds the disks of a packing, in its order, into an empty Deposition (no checks).
+  void add_placed(const PackingArrays& onto);
   // Drops one disk of radius r at abscissa x_drop and places it; returns where it stopped.
   // y_start (settling, SPEC 7.2): the fall starts at this height instead of above everything.
   Placement drop(double r, double x_drop, double y_start = std::numeric_limits<double>::infinity());
@@ -83,7 +85,7 @@ class Deposition {
   };
   Candidate fall(double r, Vec2& pos, int64_t exclude, double tau) const;
   Candidate slide(double r, Vec2 pos, int64_t on, double a0, double tau, double& a_event) const;
-  bool stable_on(double r, double a) const;
+  bool stable_on(double r, double u, double v) const;
   Vec2 centre(int64_t i) const { return {disks_[i].x, disks_[i].y}; }
 
   DepositionParams p_;
@@ -96,8 +98,7 @@ class Deposition {
   double extent_;     // scene_extent of the placed disks (the width, with walls)
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
   mutable std::vector<std::pair<int64_t, const GridColumn*>> held_;
-  mutable std::vector<uint32_t> seen_;                    // per disk: last slide that examined it
-  mutable uint32_t stamp_ = 0;
+  mutable std::vector<DiskGrid::Visited> visited_;       // cells a slide's sub-arcs covered
 };
 
 // Deposits n disks in order onto `onto` (may be empty). progress(k) is called every few
