@@ -47,8 +47,8 @@ def test_seven_examples_exist():
 
 @pytest.mark.parametrize("text,match", [
     ("[pack]\nn = 10\ncolour = 'red'\n", "unknown key 'pack.colour'"),
-    ("[pack]\nn = 'ten'\n", "key 'pack.n' must be int"),
-    ("[pack]\nn = 10\ntheta = true\n", "key 'pack.theta' must be float"),
+    ("[pack]\nn = 'ten'\n", "key 'pack.n' must be an integer"),
+    ("[pack]\nn = 10\ntheta = true\n", "key 'pack.theta' must be a number"),
     ("speed = 3\n[pack]\nn = 10\n", "unknown key 'speed'"),
     ("[pack]\ntheta = 0.1\n", "missing key 'pack.n'"),
     ("[pack]\nn = 10\ngradation = {sizes = [0, 1], fractions = [0, 2]}\n", "end at F = 1"),
@@ -64,13 +64,20 @@ def test_seven_examples_exist():
     ("[pack]\nn = 10\nr_max = 0.6\n", "pack.r_max = 0.6 makes disks"),
 ])
 def test_bad_scene_files(tmp_path, capsys, text, match):
+    err = _refused_scene(tmp_path, capsys, text)
+    assert match in err and f"scene {tmp_path / 'bad.toml'}:" in err
+
+
+def _refused_scene(tmp_path, capsys, text):
+    """`granpack run` on a scene with this text: exit 2, one line on stderr, nothing written."""
     scene = tmp_path / "bad.toml"
     scene.write_text(text)
     out = tmp_path / "out"
     assert cli.main(["run", str(scene), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert match in err and f"scene {scene}:" in err and len(err.strip().splitlines()) == 1
+    assert len(err.strip().splitlines()) == 1, err
     assert not out.exists() or not any(out.iterdir())  # nothing half-written
+    return err
 
 
 def test_missing_scene_file(tmp_path, capsys):
@@ -132,20 +139,18 @@ def test_stages_not_asked_for_do_not_run(tmp_path):
 @pytest.mark.parametrize("text,match", [
     ("[pack]\nn = 10\n[frame]\nG = 1e6\nnu = 0.3\nP = 0.01\nGx = 1\n", "unknown key 'frame.Gx'"),
     ("[pack]\nn = 10\n[frame]\nnu = 0.3\nP = 0.01\n", "missing key 'frame.G'"),
-    ("[pack]\nn = 10\n[measure]\nbins = 'many'\n", "key 'measure.bins' must be int"),
+    ("[pack]\nn = 10\n[measure]\nbins = 'many'\n", "key 'measure.bins' must be an integer"),
     ("[pack]\nn = 10\n[measure]\nwindow = [0, 1]\n", "key 'measure.window' must be 4 numbers"),
     ("[pack]\nn = 10\n[figures]\ndraw = ['axial']\n", "needs a [frame] table"),
     ("[pack]\nn = 10\n[figures]\ndraw = ['movie']\n", "key 'figures.draw' has 'movie'"),
     ("[pack]\nn = 10\n[frame]\nG = 1e6\nnu = 0.3\nP = 0.01\nloads = ['wind']\n", "key 'frame.loads' has 'wind'"),
+    ("[pack]\nn = 10\n[export]\nto = [['vtk']]\n", "key 'export.to' has ['vtk']"),  # was a TypeError
+    ("[pack]\nn = 10\n[frame]\nG = 1e6\nnu = 0.3\nP = 0.01\nloads = [['fig12']]\n",
+     "key 'frame.loads' has ['fig12']"),
 ])
 def test_bad_stage_keys(tmp_path, capsys, text, match):
-    scene = tmp_path / "bad.toml"
-    scene.write_text(text)
-    out = tmp_path / "out"
-    assert cli.main(["run", str(scene), "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert match in err and "bad.toml" in err
-    assert not out.exists()
+    err = _refused_scene(tmp_path, capsys, text)
+    assert match in err and "bad.toml" in err and not (tmp_path / "out").exists()
 
 
 def test_reproduce_end_to_end(tmp_path):
@@ -208,10 +213,11 @@ def test_set_overrides_scene_keys(tmp_path):
 
 @pytest.mark.parametrize("sets,match", [
     (["pack.theta=40"], "pack.theta = 40 must be in [0, pi/2) radians"),
-    (["pack.n=many"], "key 'pack.n' must be int, got 'many'"),
+    (["pack.n=many"], "key 'pack.n' must be an integer, got 'many'"),
     (["pack.colour=1"], "unknown key 'pack.colour'"),
     (["theta"], "expected section.key=VALUE"),
     (["name.x=1"], "is not a table"),
+    (["pack=3"], "key 'pack' must be a table, got 3"),  # TOML's words, not Python's
 ])
 def test_bad_set(tmp_path, capsys, sets, match):
     argv = ["run", str(EXAMPLES / "fig9a.toml"), "--out", str(tmp_path / "o")]
@@ -237,6 +243,10 @@ def test_example_scene_has_every_key_and_runs(tmp_path, capsys):
     assert set(data["figures"]["draw"]) == set(scene.FIGURES)
     assert set(data["frame"]["loads"]) <= set(scene.LOADS)
     assert set(data["export"]["to"]) == set(scene.EXPORTS)
+    from granpack import frame
+
+    comment = text[text.index("\nordering ="):text.index("[figures]")]
+    assert all(f'"{o}"' in comment for o in frame.ORDERINGS + frame.METIS_ORDERINGS)
     f = tmp_path / "example.toml"
     f.write_text(text)
     assert cli.main(["run", str(f), "--set", "pack.n=80", "--set", "figures.dpi=40",

@@ -135,7 +135,7 @@ def test_real_scheduler_and_two_worker_processes(tmp_path):
     (dict(SPEC, axes={"pack.width": {"start": 1}}), "a range needs start, stop and num"),
     (dict(SPEC, seeds=0), "key 'seeds' must be a positive integer"),
     (dict(SPEC, speed=3), "unknown key 'speed'"),
-    (dict(SPEC, axes={"pack.theta": ["steep"]}), "key 'pack.theta' must be float"),
+    (dict(SPEC, axes={"pack.theta": ["steep"]}), "key 'pack.theta' must be a number"),
     ({"name": "x", "axes": {}}, "exactly one of 'scene'"),
 ])
 def test_bad_sweep_specs(data, match):

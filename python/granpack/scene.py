@@ -107,6 +107,11 @@ class Scene:
     export: dict | None = None    # {"to": [...], "types": ..., "mass": ...}
 
 
+# what a scene's author wrote, in TOML's words rather than Python's
+_TOML_TYPES = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
+               dict: "a table", list: "an array"}
+
+
 def _check(table: dict, allowed: dict, where: str, source: str) -> None:
     for key, value in table.items():
         if key not in allowed:
@@ -117,7 +122,8 @@ def _check(table: dict, allowed: dict, where: str, source: str) -> None:
         if want is float and isinstance(value, int) and not isinstance(value, bool):
             ok = True
         if not ok:
-            names = "/".join(t.__name__ for t in (want if isinstance(want, tuple) else (want,)))
+            names = " or ".join(_TOML_TYPES.get(t, t.__name__)
+                                for t in (want if isinstance(want, tuple) else (want,)))
             raise ValueError(f"scene {source}: key '{where}{key}' must be {names}, got {value!r}")
 
 
@@ -170,13 +176,7 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
         for key in ("G", "nu", "P"):
             if key not in frame:
                 raise ValueError(f"scene {source}: missing key 'frame.{key}'")
-        loads = frame.get("loads", ["self-weight"])
-        loads = [loads] if isinstance(loads, str) else loads
-        for item in loads:
-            if item not in LOADS:
-                raise ValueError(f"scene {source}: key 'frame.loads' has {item!r}; allowed: "
-                                 f"{', '.join(LOADS)}")
-        frame["loads"] = loads
+        frame["loads"] = _names(frame.get("loads", ["self-weight"]), LOADS, "frame.loads", source)
         for key, allowed in (("supports", ("fixed", "slide")), ("model", ("frame", "truss"))):
             if key in frame and frame[key] not in allowed:
                 raise ValueError(f"scene {source}: key 'frame.{key}' must be one of {allowed}, "
@@ -185,12 +185,9 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     if "figures" in data:
         _check(data["figures"], _FIGURES, "figures.", source)
         _ranges(data["figures"], "figures", source)
-        figures = list(data["figures"].get("draw", []))
+        figures = _names(data["figures"].get("draw", []), FIGURES, "figures.draw", source)
         dpi = data["figures"].get("dpi", 150)
         for item in figures:
-            if item not in FIGURES:
-                raise ValueError(f"scene {source}: key 'figures.draw' has {item!r}; allowed: "
-                                 f"{', '.join(FIGURES)}")
             if item in ("axial", "shear") and frame is None:
                 raise ValueError(f"scene {source}: key 'figures.draw' asks for {item!r}, which "
                                  "needs a [frame] table")
@@ -200,6 +197,16 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
                  measure=measure, frame=frame, figures=figures, dpi=dpi,
                  window=data.get("figures", {}).get("window", False), export=export,
                  figures_asked="figures" in data)
+
+
+def _names(value, allowed, key: str, source: str) -> list:
+    """A name or an array of names, each one of ``allowed``, as a list."""
+    items = [value] if isinstance(value, str) else list(value)
+    for item in items:
+        if not isinstance(item, str) or item not in allowed:  # a list item is not hashable
+            raise ValueError(f"scene {source}: key '{key}' has {item!r}; allowed: "
+                             f"{', '.join(allowed)}")
+    return items
 
 
 def _fits(pack: dict, g: Gradation, source: str) -> None:
@@ -220,12 +227,7 @@ def _fits(pack: dict, g: Gradation, source: str) -> None:
 
 def _export(table: dict, source: str) -> dict:
     _check(table, _EXPORT, "export.", source)
-    to = table.get("to", [])
-    to = [to] if isinstance(to, str) else list(to)
-    for item in to:
-        if item not in EXPORTS:
-            raise ValueError(f"scene {source}: key 'export.to' has {item!r}; allowed: "
-                             f"{', '.join(EXPORTS)}")
+    to = _names(table.get("to", []), EXPORTS, "export.to", source)
     types = table.get("types", "size")
     ok = (types in ("size", "stop") if isinstance(types, str) else
           types >= 1 if isinstance(types, int) else
@@ -332,7 +334,8 @@ vertical = 1.0                 # fig12: total top surcharge; surcharge: q = vert
 horizontal = 0.5               # fig12 and side: total push on the upper third of the right side
 supports = "fixed"             # or "slide": walls carry only normal force
 model = "frame"                # or "truss": axial members only
-ordering = "auto"              # "auto", "disk-amd", "nd", "amd" or "natural"
+ordering = "auto"              # "auto", "disk-amd", "nd", "amd", "natural", or "metis" and
+                               #   "metis-dof" where the build found METIS
 
 [figures]                      # PNG figures; without this table only packing.png is drawn
 draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random", "heap"]
