@@ -1,8 +1,7 @@
 """Shared by the frame tests: comparison with the oracle, packings built by hand."""
 import numpy as np
 
-import granpack
-from granpack.packing import Packing
+from helpers import hand_packing  # noqa: F401  (the frame tests import it from here)
 
 
 def rel_err(a, b):
@@ -25,10 +24,3 @@ def assert_same(res, ref, tol=1e-8):
     np.testing.assert_array_equal(res.excluded, ref.excluded)
     # the oracle computes its loads itself (SPEC 5): they agree to rounding
     np.testing.assert_allclose(res.loads, ref.loads, rtol=0, atol=1e-13 * np.abs(ref.loads).max())
-
-
-def hand_packing(centers, radii, width=1.0, walls=True):
-    n = len(radii)
-    return Packing(np.asarray(centers, float), np.asarray(radii, float), np.zeros(n, np.int8),
-                   np.full((n, 2), granpack.NO_SUPPORT), dict(width=width, walls=walls, theta=0.0,
-                                                               cohesion=0.0, gs=1.0))

@@ -1,8 +1,10 @@
 """Test helpers: random deposition scenes, and the invariant checks of SPEC section 3."""
 import math
+import time
 
 import numpy as np
 import granpack
+from granpack.packing import Packing
 
 
 def random_scene(rng: np.random.Generator, n_max: int = 250):
@@ -27,6 +29,14 @@ def random_scene(rng: np.random.Generator, n_max: int = 250):
     kw = dict(width=width, theta=float(rng.choice([0.0, 0.2, 0.4, 1.0])),
               cohesion=float(rng.choice([0.0, 0.003, 0.05])), walls=bool(rng.random() < 0.7))
     return r, x, kw
+
+
+def hand_packing(centers, radii, width=1.0, walls=True):
+    """A packing built by hand: every disk 'floor' with no recorded support."""
+    n = len(radii)
+    return Packing(np.asarray(centers, float), np.asarray(radii, float), np.zeros(n, np.int8),
+                   np.full((n, 2), granpack.NO_SUPPORT), dict(width=width, walls=walls, theta=0.0,
+                                                               cohesion=0.0, gs=1.0))
 
 
 ULP = 2.0 ** -52
@@ -121,3 +131,15 @@ def missing_supports(p: granpack.Packing) -> list:
             if pair not in have:
                 out.append((k, s))
     return out
+
+
+# A sweep long enough to interrupt: 800 tasks of 3000 disks
+BIG_SWEEP = ('name = "big"\nseeds = 400\n[base.pack]\nn = 3000\ngradation = "S"\n'
+             'r_max = 0.01\n[base.measure]\n[axes]\n"pack.theta" = [0.0, 0.4]\n')
+
+
+def wait_for_rows(rows, k, timeout=120.0):
+    """Until a sweep's rows.jsonl holds k rows (or the timeout passes)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and not (rows.exists() and len(rows.read_text().splitlines()) >= k):
+        time.sleep(0.2)

@@ -206,7 +206,7 @@ def test_set_overrides_scene_keys(tmp_path):
                      "--out", str(tmp_path), "--quiet"]) == 0
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["n"] == 50 and s["params"]["theta"] == 0.3 and s["params"]["gradation"] == "G"
-    assert "--set pack.theta=0.3" in s["source"]
+    assert "--set pack.theta=0.3 --set pack.n=50" in s["source"]  # as typed, every --set named
     assert cli.main(["run", "--set", "measure.bins=6", "--out", str(tmp_path / "d"), "--quiet"]) == 0
     assert (tmp_path / "d" / "measure.json").exists()  # a new table turns its stage on
 
@@ -350,3 +350,16 @@ def test_every_stage_reports_progress(tmp_path, monkeypatch):
                                              ("packing", "size", "gradation", "rose", "axial", "shear", "random")] + \
         ["export lammps", "export vtk"]
     assert sum(1 for kind, d in seen if kind == "update" and d == "full") == len(stages)
+
+
+@pytest.mark.parametrize("command", ["run", "sweep", "reproduce", "export", "scene"])
+def test_each_command_help_says_what_it_does(capsys, command):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--help"])
+    assert e.value.code == 0
+    listed = capsys.readouterr().out
+    with pytest.raises(SystemExit) as e:
+        cli.main([command, "--help"])
+    assert e.value.code == 0
+    own = " ".join(capsys.readouterr().out.split("\n\n")[1].split())  # the paragraph after usage
+    assert own.endswith(".") and own[:-1].lower() in " ".join(listed.lower().split()), own

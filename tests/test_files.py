@@ -228,13 +228,18 @@ def test_npz_that_is_not_a_zip_or_is_cut(saved, damage):
 
 def test_npz_with_a_corrupt_member(saved):
     _, _, npz = saved
+    rewrite_member(npz, "radii.npy", lambda b: b[:40])  # a cut .npy inside a valid zip
+    refuses(npz, "damaged or not a granpack file")
+
+
+def rewrite_member(npz, name, edit):
+    """Replace one member of a zip file by edit(its bytes), keeping the others."""
     with zipfile.ZipFile(npz) as z:
         members = {n: z.read(n) for n in z.namelist()}
-    members["radii.npy"] = members["radii.npy"][:40]  # a cut .npy inside a valid zip
+    members[name] = edit(members[name])
     with zipfile.ZipFile(npz, "w") as z:
-        for n, b in members.items():
-            z.writestr(n, b)
-    refuses(npz, "damaged or not a granpack file")
+        for n, data in members.items():
+            z.writestr(n, data)
 
 
 def test_round_trips_keep_everything(saved):
@@ -412,16 +417,14 @@ def test_out_that_cannot_be_a_folder(tmp_path, capsys):
 def test_npz_header_claiming_a_huge_array(saved):
     """A damaged .npy header that claims 1e11 radii: a ValueError, not a MemoryError."""
     _, _, npz = saved
-    with zipfile.ZipFile(npz) as z:
-        members = {n: z.read(n) for n in z.namelist()}
-    b = members["radii.npy"]
-    end = b.index(b"\n")
-    header = b[:end].replace(b"(100,)", b"(100000000000,)")
-    assert header.endswith(b" " * 9)  # the header's padding: drop 9 spaces to keep its length
-    members["radii.npy"] = header[:-9] + b[end:]
-    with zipfile.ZipFile(npz, "w") as z:
-        for n, data in members.items():
-            z.writestr(n, data)
+
+    def claim_huge(b):
+        end = b.index(b"\n")
+        header = b[:end].replace(b"(100,)", b"(100000000000,)")
+        assert header.endswith(b" " * 9)  # the header's padding: drop 9 spaces to keep its length
+        return header[:-9] + b[end:]
+
+    rewrite_member(npz, "radii.npy", claim_huge)
     refuses(npz, "need more memory than is available|damaged or not a granpack file")
 
 

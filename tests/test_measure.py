@@ -7,14 +7,7 @@ from scipy import stats
 
 import granpack
 from granpack import measure
-from granpack.packing import Packing
-
-
-def hand_packing(centers, radii, width=1.0, walls=True):
-    n = len(radii)
-    return Packing(np.asarray(centers, float), np.asarray(radii, float), np.zeros(n, np.int8),
-                   np.full((n, 2), granpack.NO_SUPPORT), dict(width=width, walls=walls, theta=0.0,
-                                                               cohesion=0.0, gs=1.0))
+from helpers import hand_packing
 
 
 def hexagonal(rows, cols, r):

@@ -11,6 +11,7 @@ import pytest
 
 import granpack
 from granpack import cli, sweep
+from helpers import BIG_SWEEP, wait_for_rows
 
 SPEC = {"name": "small", "base": {"pack": {"n": 150, "gradation": "S", "r_max": 0.03},
                                   "measure": {}},
@@ -156,17 +157,14 @@ def test_ctrl_c_keeps_the_finished_rows(tmp_path):
     import signal
 
     spec = tmp_path / "big.toml"
-    spec.write_text('name = "big"\nseeds = 400\n[base.pack]\nn = 3000\ngradation = "S"\n'
-                    'r_max = 0.01\n[base.measure]\n[axes]\n"pack.theta" = [0.0, 0.4]\n')
+    spec.write_text(BIG_SWEEP)
     out = tmp_path / "out"
     child = subprocess.Popen([sys.executable, "-m", "granpack.cli", "sweep", str(spec), "--out", str(out),
                               "--workers", "1"],
                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
                              stderr=subprocess.PIPE, text=True)
     rows = out / "rows.jsonl"
-    deadline = time.time() + 120
-    while time.time() < deadline and not (rows.exists() and len(rows.read_text().splitlines()) >= 10):
-        time.sleep(0.2)
+    wait_for_rows(rows, 10)
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=60)
     assert child.returncode == 130 and "interrupted" in err

@@ -4,9 +4,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
+
+from helpers import BIG_SWEEP, wait_for_rows
 
 SPEC = ('{"name": "s", "base": {"pack": {"n": 60, "gradation": "S", "r_max": 0.04}, "measure": {}}, '
         '"axes": {"pack.theta": [0.0, 0.4]}, "seeds": 2}')
@@ -39,15 +40,11 @@ def test_guarded_script_uses_processes_quietly(tmp_path):
 @pytest.mark.skipif(sys.platform == "win32", reason="process groups and SIGINT are POSIX")
 def test_ctrl_c_to_the_process_group_prints_one_line(tmp_path):
     spec = tmp_path / "big.toml"
-    spec.write_text('name = "big"\nseeds = 400\n[base.pack]\nn = 3000\ngradation = "S"\n'
-                    'r_max = 0.01\n[base.measure]\n[axes]\n"pack.theta" = [0.0, 0.4]\n')
+    spec.write_text(BIG_SWEEP)
     out = tmp_path / "out"
     child = subprocess.Popen([sys.executable, "-m", "granpack", "sweep", str(spec), "--out", str(out),
                               "--workers", "2"], start_new_session=True, stderr=subprocess.PIPE, text=True)
-    rows = out / "rows.jsonl"
-    deadline = time.time() + 120
-    while time.time() < deadline and not (rows.exists() and len(rows.read_text().splitlines()) >= 10):
-        time.sleep(0.2)
+    wait_for_rows(out / "rows.jsonl", 10)
     os.killpg(child.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
     _, err = child.communicate(timeout=60)
     assert child.returncode == 130

@@ -90,6 +90,11 @@ def _export(args) -> int:
     return 0
 
 
+def _command(sub, name: str, summary: str) -> argparse.ArgumentParser:
+    """A subcommand whose own --help says what it does, as the top-level list does."""
+    return sub.add_parser(name, help=summary, description=summary[0].upper() + summary[1:] + ".")
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="granpack", formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -97,22 +102,22 @@ def parser() -> argparse.ArgumentParser:
         epilog=__doc__.split("\n\n", 1)[1])
     p.add_argument("--version", action="version", version=f"granpack {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    p_run = sub.add_parser("run", help="build a scene's packing and write its files")
+    p_run = _command(sub, "run", "build a scene's packing and write its files")
     p_run.add_argument("scene", nargs="?", help="scene TOML file (default: Fig. 9(a) of the paper)")
     p_run.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                        help="override a scene key, e.g. --set pack.theta=0.3 (repeatable)")
     p_run.add_argument("--out", default="granpack-out", help="output folder (default: %(default)s)")
     p_run.add_argument("--quiet", action="store_true", help="print nothing on success")
-    p_sw = sub.add_parser("sweep", help="run a parameter sweep on Dask")
+    p_sw = _command(sub, "sweep", "run a parameter sweep on Dask")
     p_sw.add_argument("sweep", help="sweep TOML file")
     p_sw.add_argument("--out", default="granpack-sweep", help="output folder (default: %(default)s)")
     p_sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: the cores)")
     p_sw.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
-    p_rep = sub.add_parser("reproduce", help="rerun the paper's experiments and write a report")
+    p_rep = _command(sub, "reproduce", "rerun the paper's experiments and write a report")
     p_rep.add_argument("--seeds", type=int, default=50, help="seeds per Table 1 entry (default: %(default)s)")
     p_rep.add_argument("--out", default="granpack-reproduce", help="output folder (default: %(default)s)")
     p_rep.add_argument("--quiet", action="store_true", help="print nothing on success")
-    p_ex = sub.add_parser("export", help="convert a saved packing for LAMMPS, ParaView, OVITO, YADE")
+    p_ex = _command(sub, "export", "convert a saved packing for LAMMPS, ParaView, OVITO, YADE")
     p_ex.add_argument("packing", help="a packing saved by granpack (.npz or .csv)")
     p_ex.add_argument("--to", required=True, choices=["lammps", "vtk", "xyz", "yade"],
                       help="lammps: data file (atom_style sphere); vtk: .vtu for ParaView; "
@@ -122,7 +127,7 @@ def parser() -> argparse.ArgumentParser:
                            "or comma-separated diameter edges")
     p_ex.add_argument("out", metavar="OUT", help="the file to write")
     p_ex.add_argument("--quiet", action="store_true", help="print nothing on success")
-    p_sc = sub.add_parser("scene", help="print an example scene with every key, commented")
+    p_sc = _command(sub, "scene", "print an example scene with every key, commented")
     p_sc.add_argument("--example", action="store_true", required=True,
                       help="print the example scene (save it and edit it)")
     return p

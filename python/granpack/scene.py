@@ -286,15 +286,20 @@ def load(path, sets=()) -> Scene:
     data = read_toml(path, "scene")
     if sets:
         data = override(data, sets, source)
-        source = f"{source} (with --set {' '.join(sets)})"
+        source = _with_sets(source, sets)
     return from_dict(data, source)
 
 
 def default(sets=()) -> Scene:
     source = "<built-in default: Fig. 9(a)>"
     if sets:
-        return from_dict(override(DEFAULT, sets, source), f"{source} (with --set {' '.join(sets)})")
+        return from_dict(override(DEFAULT, sets, source), _with_sets(source, sets))
     return from_dict(DEFAULT, source)
+
+
+def _with_sets(source: str, sets) -> str:
+    """How a message names a scene changed on the command line: as the user typed it."""
+    return f"{source} (with {' '.join(f'--set {item}' for item in sets)})"
 
 
 EXAMPLE = """\
