@@ -218,6 +218,8 @@ def test_set_overrides_scene_keys(tmp_path):
     (["theta"], "expected section.key=VALUE"),
     (["name.x=1"], "is not a table"),
     (["pack=3"], "key 'pack' must be a table, got 3"),  # TOML's words, not Python's
+    (["pack.seed=-1"], "(with --set pack.seed=-1): [pack] seed must be"),  # found by pack()
+    (["pack.n=1000000000000"], "(with --set pack.n=1000000000000): [pack] n"),
 ])
 def test_bad_set(tmp_path, capsys, sets, match):
     argv = ["run", str(EXAMPLES / "fig9a.toml"), "--out", str(tmp_path / "o")]

@@ -160,6 +160,8 @@ def run(scene: Scene, out, *, quiet: bool = False) -> dict:
     t0 = time.perf_counter()
     try:
         packing = pack(**scene.pack, progress=progress)
+    except ValueError as e:  # name the scene and its table, as its own checks do
+        raise ValueError(f"scene {scene.source}: [pack] {e}") from None
     finally:
         dep.close()
     timings["deposit"] = time.perf_counter() - t0
