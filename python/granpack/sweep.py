@@ -19,6 +19,7 @@ others go on. At the end: DIR/results.csv and .parquet (one row per task), DIR/s
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import itertools
@@ -318,6 +319,9 @@ def _run(sweep: Sweep, client, out, workers, progress, chunk):
         from . import _dask
 
         _dask.quiet_logs()
+        if own:  # our own workers: their logs of the cancelled tasks would follow the one line
+            with contextlib.suppress(Exception):
+                client.run(_dask.quiet_logs)
         client.cancel([f for f in futures if not f.done()])
         raise
     finally:
