@@ -11,6 +11,7 @@ import pytest
 
 import granpack
 from granpack import cli, sweep
+from helpers import BIG_SWEEP, wait_for_rows
 
 SPEC = {"name": "small", "base": {"pack": {"n": 150, "gradation": "S", "r_max": 0.03},
                                   "measure": {}},
@@ -135,7 +136,7 @@ def test_real_scheduler_and_two_worker_processes(tmp_path):
     (dict(SPEC, axes={"pack.width": {"start": 1}}), "a range needs start, stop and num"),
     (dict(SPEC, seeds=0), "key 'seeds' must be a positive integer"),
     (dict(SPEC, speed=3), "unknown key 'speed'"),
-    (dict(SPEC, axes={"pack.theta": ["steep"]}), "key 'pack.theta' must be float"),
+    (dict(SPEC, axes={"pack.theta": ["steep"]}), "key 'pack.theta' must be a number"),
     ({"name": "x", "axes": {}}, "exactly one of 'scene'"),
 ])
 def test_bad_sweep_specs(data, match):
@@ -156,17 +157,14 @@ def test_ctrl_c_keeps_the_finished_rows(tmp_path):
     import signal
 
     spec = tmp_path / "big.toml"
-    spec.write_text('name = "big"\nseeds = 400\n[base.pack]\nn = 3000\ngradation = "S"\n'
-                    'r_max = 0.01\n[base.measure]\n[axes]\n"pack.theta" = [0.0, 0.4]\n')
+    spec.write_text(BIG_SWEEP)
     out = tmp_path / "out"
     child = subprocess.Popen([sys.executable, "-m", "granpack.cli", "sweep", str(spec), "--out", str(out),
                               "--workers", "1"],
                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
                              stderr=subprocess.PIPE, text=True)
     rows = out / "rows.jsonl"
-    deadline = time.time() + 120
-    while time.time() < deadline and not (rows.exists() and len(rows.read_text().splitlines()) >= 10):
-        time.sleep(0.2)
+    wait_for_rows(rows, 10)
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=60)
     assert child.returncode == 130 and "interrupted" in err
