@@ -2,6 +2,7 @@
 equilibrium check against hand-computed cases, magnitudes at the edges of double precision,
 accuracy warnings, the C++ entry points' own input checks, Ctrl-C and the GIL."""
 import math
+import re
 import signal
 import subprocess
 import sys
@@ -444,5 +445,7 @@ def test_ctrl_c_stops_a_long_solve():
             proc.kill()
     waited = time.perf_counter() - t0
     assert "finished" not in out and "KeyboardInterrupt" in err, err[-2000:]
-    assert "frame.solve(F)" in err, err[-2000:]  # interrupted inside the C++ solve
+    # interrupted inside the C++ (the solve, or on a loaded machine the factorisation that
+    # precedes it: both poll for Ctrl-C), not in Python between the calls
+    assert re.search(r"frame\.solve\(F\)|_core\.Frame\(", err), err[-2000:]
     assert proc.returncode != 0 and waited < 5.0, waited
