@@ -290,7 +290,7 @@ if importlib.util.find_spec("granpack.stability") is not None:
         import granpack
         from granpack import settle
 
-        sizes = [100] if quick else [300, 1_000, 3_000]
+        sizes = [100] if quick else [300, 1_000]  # 3·10^3 locked took 533 s (bench/results/stability.md)
         rows = []
         for n in sizes:
             p = granpack.pack(n, "S", theta=0.4, seed=1)
