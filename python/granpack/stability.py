@@ -237,9 +237,10 @@ def _new_highs():
     return h
 
 
-def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None):
+def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True):
     """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
-    ``basic``: the basic column of every row, to start the simplex from."""
+    ``basic``: the basic column of every row, to start the simplex from. crossover=False (with
+    method "ipm"): the interior point's own solution, not a vertex; the caller verifies it."""
     import highspy
 
     h = _new_highs()
@@ -248,6 +249,8 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None):
     h.setOptionValue("primal_feasibility_tolerance", _FEAS_TOL)
     if method != "auto":
         h.setOptionValue("solver", method)
+    if not crossover:
+        h.setOptionValue("run_crossover", "off")
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
     lp.col_cost_ = np.asarray(cost, dtype=np.float64)
@@ -283,6 +286,13 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None):
     _LAST_INFO.update(iterations=h.getInfo().simplex_iteration_count)
     x = np.asarray(h.getSolution().col_value) if status == "Optimal" else None
     return status, x
+
+
+def _verified(A, b, lower, upper, x):
+    """x clipped to its bounds if it then solves A x = b to _FEAS_TOL in every row (rows are in
+    units of each disk's weight), else None."""
+    x = np.clip(x, lower, upper)
+    return x if np.abs(A @ x - b).max(initial=0.0) <= _FEAS_TOL else None
 
 
 def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
@@ -336,7 +346,21 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
 
     x = None
     if feasibility_first:
-        status, x = _highs_solve(As, b, lo_s, up_s, np.zeros(A.shape[1]), time_limit, method)
+        zero = np.zeros(A.shape[1])
+        status = None
+        if method == "auto":
+            # The interior point without crossover: an interior feasible point, found much
+            # faster than a vertex by the simplex (bench/results/stability.md), kept only if it
+            # passes an explicit check (bounds and every equation to _FEAS_TOL of the disk's
+            # weight); else the simplex decides.
+            status, x = _highs_solve(As, b, lo_s, up_s, zero, time_limit, "ipm", crossover=False)
+            if x is not None:
+                x = _verified(As, b, lo_s, up_s, x)
+            if x is None and status not in ("Infeasible", "Time limit reached"):
+                timings["feasibility_ipm_unverified"] = time.perf_counter() - t1
+                status, x = _highs_solve(As, b, lo_s, up_s, zero, time_limit, "auto")
+        else:
+            status, x = _highs_solve(As, b, lo_s, up_s, zero, time_limit, method)
         timings["feasibility"] = time.perf_counter() - t1
         if status == "Time limit reached":
             raise StabilityError(f"HiGHS could not decide the stability LP: status {status!r} "
