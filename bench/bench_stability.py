@@ -5,6 +5,9 @@ rounds (released disks, unbalanced against run time).
     python bench/bench_stability.py                 # check at N = 1e3, 3e3, 1e4; settle 1e3, 3e3
     python bench/bench_stability.py --n 1000 3000   # other sizes
     python bench/bench_stability.py --settle 10000  # also settle these sizes
+    python bench/bench_stability.py --stable 100    # feasibility LP on stable packings: a
+                                                    # 100 x 100 hexagonal lattice (and --settled N)
+    python bench/bench_stability.py --highs-log 10000 locked   # HiGHS's own log of check
 
 Packings: pack(N, "S", theta=0.4, seed=1). Writes bench/results/stability.md.
 """
@@ -22,6 +25,7 @@ from granpack import stability
 from granpack.settle import settle
 
 VARIANTS = {  # name: keywords of stability.check
+    "default (feasibility LP, then slack LP by interior point + crossover)": dict(),
     "feasibility, then slack LP (dual simplex, HiGHS's basis)":
         dict(feasibility_first=True, method="simplex", warm_start=False),
     "feasibility, then slack LP (primal simplex, deposition basis)":
@@ -30,12 +34,72 @@ VARIANTS = {  # name: keywords of stability.check
 }
 
 
+FEASIBILITY = {  # on stable packings: how the feasibility LP is solved
+    "interior point, no crossover, residual-checked (default)": dict(),
+    "dual simplex (HiGHS's choice: the previous default)": dict(method="simplex"),
+}
+
+
+def hexagonal(k, theta=0.4):
+    """A k-row hexagonal lattice of equal disks in a box of its width: stable at any theta."""
+    r = 0.5
+    c = [(r + 2 * r * i if row % 2 == 0 else 2 * r * (i + 1), r + row * np.sqrt(3) * r)
+         for row in range(k) for i in range(k if row % 2 == 0 else k - 1)]
+    n = len(c)
+    return granpack.Packing(np.array(c), np.full(n, r), np.zeros(n, np.int8),
+                            np.full((n, 2), granpack.NO_SUPPORT),
+                            dict(width=2 * r * k, theta=theta, cohesion=0.0, gs=1.0, walls=True, n=n))
+
+
+def highs_log(n, rot):
+    """check with HiGHS's log on (where the time goes: presolve, IPM iterations, crossover)."""
+    real = stability._new_highs
+
+    def loud():
+        h = real()
+        set_ = h.setOptionValue
+        h.setOptionValue = lambda k, v: set_(k, True if k == "output_flag" else v)
+        return h
+
+    stability._new_highs = loud
+    p = granpack.pack(n, "S", theta=0.4, seed=1)
+    r = stability.check(p, rotation=rot)
+    print(r, r.timings)
+
+
+def stable_rows(packings):
+    lines = ["", "## check of stable packings: the feasibility LP", "",
+             "| packing | N | contacts | rotation | feasibility LP | stable | residual / weight | "
+             "time (s) | ratio to default |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, p in packings:
+        m = len(p.contacts())
+        for rot in ("locked", "free"):
+            base = None
+            for fname, kw in FEASIBILITY.items():
+                t = time.perf_counter()
+                r = stability.check(p, rotation=rot, **kw)
+                t = time.perf_counter() - t
+                base = base or t
+                lines.append(f"| {name} | {p.n} | {m} | {rot} | {fname} | {r.stable} | "
+                             f"{r.residual:.1e} | {t:.2f} | {t / base:.2f} |")
+                print(lines[-1], flush=True)
+    return lines
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
+    ap.add_argument("--stable", type=int, nargs="*", default=[],
+                    help="k: a k x k hexagonal lattice")
+    ap.add_argument("--settled", type=int, nargs="*", default=[],
+                    help="N: pack(N) settled with rotation free")
+    ap.add_argument("--highs-log", nargs=2, metavar=("N", "ROTATION"))
     ap.add_argument("--n", type=int, nargs="*", default=[1000, 3000, 10000])
     ap.add_argument("--settle", type=int, nargs="*", default=[1000, 3000])
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "stability.md"))
     args = ap.parse_args(argv)
+    if args.highs_log:
+        return highs_log(int(args.highs_log[0]), args.highs_log[1])
+    stability.check(hexagonal(3))  # HiGHS's first start (library load) is not timed
     lines = ["# Stability benchmark", "",
              f"`python bench/bench_stability.py --n {' '.join(map(str, args.n))} --settle "
              f"{' '.join(map(str, args.settle))}` on {platform.processor() or platform.machine()}, "
@@ -55,6 +119,12 @@ def main(argv=None):
                 lines.append(f"| {n} | {m} | {rot} | {name} | {r.stable} | {r.unbalanced:.6f} | "
                              f"{r.unstable.size} | {r.residual:.1e} | {t:.2f} |")
                 print(lines[-1], flush=True)
+    packings = [(f"hexagonal {k} x {k}", hexagonal(k)) for k in args.stable]
+    packings += [(f"pack({n}) settled (free)",
+                  settle(granpack.pack(n, "S", theta=0.4, seed=1), rotation="free")[0])
+                 for n in args.settled]
+    if packings:
+        lines += stable_rows(packings)
     lines += ["", "## settle (rotation locked and free)", ""]
     for n in args.settle:
         p = granpack.pack(n, "S", theta=0.4, seed=1)
