@@ -10,8 +10,11 @@ bench/results/stability.md for the alternatives measured):
   such form satisfies it, so the Coulomb rows disappear: the LP has only the equilibrium rows
   (2 per disk, 3 with rotation "free") and bounded columns. With mu = 0 the column b is dropped,
   with C = 0 the column tau.
-- A feasibility LP first (no objective; HiGHS proves infeasibility in well under a second at
-  10^4 disks). Only when it is infeasible is the L1 slack LP solved (interior point with
+- A feasibility LP first (no objective; HiGHS's presolve proves infeasibility in well under a
+  second at 10^4 disks). With method "auto" it is solved by the interior point without
+  crossover (a vertex is not needed: 2.4-3.8x faster than the simplex on a settled 10^4
+  packing), and the point is kept only if, clipped to its bounds, it solves every equation to
+  1e-9 of the disk's weight; else HiGHS's simplex solves it again. Only when it is infeasible is the L1 slack LP solved (interior point with
   crossover, so the solution is a vertex):
   ``min sum(s+ + s-)`` with ``A x + s+ - s- = b``; its optimum over the total weight is
   ``unbalanced``.
