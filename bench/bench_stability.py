@@ -102,9 +102,13 @@ def main(argv=None):
     stability.check(hexagonal(3))  # HiGHS's first start (library load) is not timed
     lines = ["# Stability benchmark", "",
              f"`python bench/bench_stability.py --n {' '.join(map(str, args.n))} --settle "
-             f"{' '.join(map(str, args.settle))}` on {platform.processor() or platform.machine()}, "
+             f"{' '.join(map(str, args.settle))}"
+             + "".join(f" --{k} {' '.join(map(str, v))}" for k, v in
+                       (("stable", args.stable), ("settled", args.settled)) if v)
+             + f"` on {platform.processor() or platform.machine()}, "
              f"{time.strftime('%Y-%m-%d')}; packings `pack(N, \"S\", theta=0.4, seed=1)`. The "
-             "machine's 2 cores were shared with other jobs: times are indicative.", "",
+             "machine's 2 cores were shared with other jobs: times are indicative, ratios are "
+             "within one run.", "",
              "## check", "",
              "| N | contacts | rotation | formulation | stable | unbalanced | unstable disks | "
              "residual / weight | time (s) |", "|---|---|---|---|---|---|---|---|---|"]
