@@ -178,3 +178,26 @@ def test_a_point_load_can_unsettle_a_stable_packing():
     push[top, 1] = 1.0  # lifted: only tension could hold it
     res = stability.check(p, loads=push)
     assert not res.stable and top in res.unstable.tolist()
+
+
+def test_an_unverified_interior_point_is_not_trusted(monkeypatch):
+    """The default feasibility step takes HiGHS's interior point (no crossover) only after an
+    explicit check of every equation; a wrong point must send the LP to the simplex, never
+    come back as 'stable' with forces that do not balance."""
+    c, r, w = hexagonal()
+    p = make(c, r, width=w, theta=0.4)
+    real = stability._highs_solve
+    calls = []
+
+    def corrupt(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True):
+        status, x = real(A, b, lower, upper, cost, time_limit, method, basic, crossover)
+        calls.append((method, crossover))
+        if not crossover and x is not None:
+            x = x / 2  # still within the bounds, but the equilibrium no longer holds
+        return status, x
+
+    monkeypatch.setattr(stability, "_highs_solve", corrupt)
+    res = stability.check(p)
+    assert calls[0] == ("ipm", False) and len(calls) >= 2, calls  # the fallback ran
+    assert res.stable and res.residual <= 1e-9
+    assert "feasibility_ipm_unverified" in res.timings
