@@ -17,29 +17,16 @@ py::tuple deposit(const In<double>& radii, const In<double>& x_drop, double widt
                   const In<int64_t>& onto_supports, const py::object& progress) {
   if (radii.size() != x_drop.size())
     throw std::invalid_argument("radii and x_drop must have the same length");
-  granpack::PackingArrays onto;
-  onto.radii = to_vector(onto_radii);
-  onto.centres = to_vector(onto_centers);
-  onto.stop = to_vector(onto_stop);
-  onto.supports = to_vector(onto_supports);
+  const granpack::PackingArrays onto = packing_arrays(onto_centers, onto_radii, onto_stop, onto_supports);
   const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
-  bool interrupted = false;
-  auto hook = [&](size_t done) {
-    py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) {
-      interrupted = true;
-      return false;
-    }
-    if (!progress.is_none()) progress(done);
-    return true;
-  };
+  ProgressHook hook(progress);
   granpack::DepositionResult res;
   {
     py::gil_scoped_release release;
     res = granpack::deposit(params, radii.data(), x_drop.data(), static_cast<size_t>(radii.size()),
-                            onto, hook);
+                            onto, std::ref(hook));
   }
-  if (interrupted) throw py::error_already_set();
+  hook.check();
   granpack::PackingArrays& a = res.arrays;
   const auto n = static_cast<py::ssize_t>(a.size());
   return py::make_tuple(adopt(std::move(a.centres), {n, 2}), adopt(std::move(a.radii), {n}),

@@ -17,29 +17,16 @@ py::tuple refall(const In<double>& centers, const In<double>& radii, const In<in
                  const py::object& progress) {
   if (order.size() != frictionless.size())
     throw std::invalid_argument("order and frictionless must have the same length");
-  granpack::PackingArrays p;
-  p.centres = to_vector(centers);
-  p.radii = to_vector(radii);
-  p.stop = to_vector(stop);
-  p.supports = to_vector(supports);
+  granpack::PackingArrays p = packing_arrays(centers, radii, stop, supports);
   const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
-  bool interrupted = false;
-  auto hook = [&](size_t done) {
-    py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) {
-      interrupted = true;
-      return false;
-    }
-    if (!progress.is_none()) progress(done);
-    return true;
-  };
+  ProgressHook hook(progress);
   granpack::RefallResult res;
   {
     py::gil_scoped_release release;
     res = granpack::refall(params, p, order.data(), static_cast<size_t>(order.size()),
-                           frictionless.data(), hook);
+                           frictionless.data(), std::ref(hook));
   }
-  if (interrupted) throw py::error_already_set();
+  hook.check();
   const auto n = static_cast<py::ssize_t>(p.size());
   return py::make_tuple(adopt(std::move(res.centres), {n, 2}), adopt(std::move(res.stop), {n}),
                         adopt(std::move(res.supports), {n, 2}));
