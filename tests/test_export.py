@@ -4,6 +4,8 @@ import ctypes
 import dataclasses
 import json
 import math
+import platform
+import sys
 from importlib import metadata
 
 import numpy as np
@@ -33,7 +35,11 @@ def _lammps():
         from lammps import lammps
         return lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     except (ImportError, OSError) as e:
-        pytest.skip(f"LAMMPS cannot be imported here ({e}); pip install lammps mpich")
+        # [test] installs the lammps and mpich wheels on Linux x86-64: there a missing LAMMPS
+        # is a failure, not a skip; elsewhere no wheel exists
+        if sys.platform == "linux" and platform.machine() == "x86_64":
+            pytest.fail(f"LAMMPS from the [test] extra cannot be imported ({e})")
+        pytest.skip(f"no LAMMPS wheel for this platform ({e}); pip install lammps mpich")
 
 
 @pytest.mark.parametrize("name", ["M", "G", "heap"])
