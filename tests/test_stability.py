@@ -91,7 +91,14 @@ def cradle(gap, theta):
 
 def test_cradled_between_two_floor_disks_with_a_gap():
     gap = 0.02
-    assert not stability.check(cradle(gap, 0.0)).stable
+    res = stability.check(cradle(gap, 0.0))
+    assert not res.stable
+    # Frictionless: the top disk pushes each floor disk outwards by (W/2) tan(alpha), which
+    # nothing balances: that is the imbalance, with its sign, and the top disk has none.
+    W = math.pi * 0.05**2
+    push = W / 2 * math.tan(math.asin((0.05 + gap) / 0.1))
+    assert res.imbalance.ravel() == pytest.approx([-push, 0, 0, push, 0, 0, 0, 0, 0], abs=1e-12)
+    assert res.unbalanced == pytest.approx(2 * push / (3 * W), abs=1e-12)
     # Locked, equal disks: the contact force on a floor disk leans at most theta from the line
     # of centres (at alpha from the vertical), so it pushes (W/2) tan(alpha - theta) sideways
     # against a floor friction of tan(theta) 3W/2: stable iff tan(alpha - theta) <= 3 tan(theta).

@@ -48,6 +48,9 @@ class StabilityResult:
     ``j``, ``normal``, ``N`` (compression >= 0), ``T`` (tangential, along t = (-n_y, n_x)) and
     ``margin = N tan(theta) + C - |T|`` (>= 0 up to the LP tolerance). ``unstable`` lists the
     disks whose equilibrium rows needed slack; ``slack`` is each disk's total slack (a force).
+    ``imbalance`` (n, 3) is, with sign, the force (Fx, Fy) and moment over the radius (a force
+    at the rim; 0 with rotation "locked") that each disk's contacts could not balance: the net
+    load left acting on it, the direction a collapse starts in (minus the slack the LP added).
     ``residual`` is the L1 norm of (applied loads + contact forces) over all disks and all
     equations, divided by the total weight: the LP's own accuracy (for a stable packing it is
     what the forces fail equilibrium by; for an unstable one it includes ``unbalanced``)."""
@@ -56,6 +59,7 @@ class StabilityResult:
     unbalanced: float
     unstable: np.ndarray
     slack: np.ndarray
+    imbalance: np.ndarray
     i: np.ndarray
     j: np.ndarray
     normal: np.ndarray
@@ -406,12 +410,14 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     margin = N * mu + packing.cohesion - np.abs(T)
     resid = A @ x * wbar + signed - rhs.ravel()
     per_disk = slack.reshape(n, dof).sum(axis=1)
+    imbalance = np.zeros((n, 3))
+    imbalance[:, :dof] = -signed.reshape(n, dof)
     unbalanced = float(slack.sum() / total)
     unstable = np.flatnonzero(per_disk > _SLACK_TOL * weight)
     stable = unstable.size == 0
     timings["total"] = time.perf_counter() - t0
     return StabilityResult(stable=bool(stable), unbalanced=unbalanced, unstable=unstable,
-                           slack=per_disk, i=c.i, j=c.j, normal=c.normal, N=N, T=T, margin=margin,
+                           slack=per_disk, imbalance=imbalance, i=c.i, j=c.j, normal=c.normal, N=N, T=T, margin=margin,
                            rotation=rotation, status="feasible" if stable else "infeasible",
                            residual=float(np.abs(resid).sum() / total), total_weight=total,
                            timings=timings)
