@@ -9,7 +9,7 @@ namespace granpack {
 
 RefallResult refall(const DepositionParams& params, const PackingArrays& packing,
                     const int64_t* order, size_t k, const uint8_t* frictionless,
-                    const std::function<bool(size_t)>& progress) {
+                    const std::function<bool(size_t)>& progress, const int8_t* slide) {
   const size_t n = packing.size();
   if (packing.centres.size() != 2 * n || packing.stop.size() != n || packing.supports.size() != 2 * n)
     throw std::invalid_argument("packing arrays have inconsistent lengths");
@@ -20,17 +20,22 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
       throw std::invalid_argument("order must hold distinct disk ids in [0, n), got " +
                                   std::to_string(id));
     released[id] = 1;
+    if (slide && (slide[q] < -1 || slide[q] > 1))
+      throw std::invalid_argument("slide[" + std::to_string(q) + "] = " + std::to_string(slide[q]) +
+                                  " must be -1, 0 or +1");
   }
   RefallResult out;
   out.centres = packing.centres;
   out.stop = packing.stop;
   out.supports = packing.supports;
   if (k == 0) return out;
-  double r_big = 0.0, x_lo = 0.0, x_hi = params.width;
+  double r_big = 0.0, x_lo = 0.0, x_hi = params.width, scale = params.walls ? params.width : 0.0;
   for (size_t i = 0; i < n; ++i) {
     r_big = std::max(r_big, packing.radii[i]);
     x_lo = std::min(x_lo, packing.centres[2 * i] - packing.radii[i]);
     x_hi = std::max(x_hi, packing.centres[2 * i] + packing.radii[i]);
+    scale = std::max(scale, scene_extent(0.0, packing.centres[2 * i], packing.centres[2 * i + 1],
+                                         packing.radii[i]));
   }
   Deposition dep(params, r_big, x_lo, x_hi, packing.radii.data(), n);
   // Our own index of the disks the engine holds (by original id, at their current centres):
@@ -55,6 +60,47 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     }
     return y;
   };
+  // Released floor disks not re-placed yet also end a slide (where they are): a disk does not
+  // pass through one that will move after it.
+  DiskGrid waiting(r_big, x_lo, x_hi, packing.radii.data(), n);
+  std::vector<uint8_t> placed(n, 0);
+  auto on_floor = [&](int64_t id) {
+    return std::fabs(c[2 * id + 1] - r[id]) <= touch_tolerance(r[id], scale);
+  };
+  if (slide)
+    for (size_t q = 0; q < k; ++q)
+      if (on_floor(order[q]))
+        waiting.insert(static_cast<int32_t>(order[q]), c[2 * order[q]], c[2 * order[q] + 1], r[order[q]]);
+  std::vector<DiskGrid::Visited> seen_held, seen_waiting;
+  // Where disk id, on the floor, stops sliding in direction s (see settle.hpp).
+  auto slide_to = [&](int64_t id, int s) {
+    const double x = c[2 * id], y = r[id], ri = r[id];
+    const double run = params.walls ? s * ((s > 0 ? params.width - ri : ri) - x) : 2.0 * kOpenSlide * ri;
+    if (!(run > 0.0)) return x;
+    double best = run;
+    auto meet = [&](const GridItem& d) {
+      const double dx = s * (d.x - x), dy = d.y - y, reach = ri + d.r;
+      if (dx <= 0.0 || std::fabs(dy) >= reach) return;  // behind it, or off its path
+      const double gap = std::sqrt(dx * dx + dy * dy) - reach;
+      if (gap <= touch_tolerance(reach, scale))
+        best = 0.0;  // already touching on that side: blocked
+      else
+        best = std::min(best, dx - std::sqrt((reach - dy) * (reach + dy)));
+    };
+    // Boxes growing along the path (each holds the previous), so each disk is seen once.
+    seen_held.clear();
+    seen_waiting.clear();
+    for (double len = 2.0 * ri;; len *= 2.0) {
+      const double go = std::min(len, run);
+      const double a = s > 0 ? x : x - go, b = s > 0 ? x + go : x;
+      held.visit_growing(a - ri, b + ri, y - ri, y + ri, seen_held, meet);
+      waiting.visit_growing(a - ri, b + ri, y - ri, y + ri, seen_waiting, [&](const GridItem& d) {
+        if (d.id != id && !placed[d.id]) meet(d);  // not itself, nor one re-placed since
+      });
+      if (best <= go || go >= run) break;
+    }
+    return best > 0.0 ? x + s * best : x;
+  };
   dep.reserve(n);
   // The engine numbers disks in the order it holds them: the fixed ones first, by index.
   std::vector<int64_t> original;
@@ -78,7 +124,13 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
       dep.set_one_contact_rule(0.0, 0.0);
     else
       dep.set_one_contact_rule(params.theta, params.cohesion);
-    const Placement p = dep.drop(r[id], c[2 * id], lift(id));
+    double y = lift(id);
+    if (slide && slide[q] != 0 && y == c[2 * id + 1] && on_floor(id)) {
+      c[2 * id] = slide_to(id, slide[q]);
+      y = r[id];
+    }
+    placed[id] = 1;
+    const Placement p = dep.drop(r[id], c[2 * id], y);
     held.insert(static_cast<int32_t>(id), p.centre.x, p.centre.y, r[id]);
     original.push_back(id);
     out.centres[2 * id] = p.centre.x;

@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _validate, stability
-from .packing import Packing
+from .packing import FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
+_DRIVE_TOL = 1e-9  # a horizontal drive below this fraction of a disk's weight does not slide it
 
 
 @dataclass(frozen=True, repr=False)
@@ -92,6 +93,54 @@ def resting_on(packing: Packing, seeds: np.ndarray) -> np.ndarray:
     return np.flatnonzero(released)
 
 
+def slide_drive(packing: Packing, res: stability.StabilityResult, rotation: str) -> np.ndarray:
+    """Per disk, the sign (-1, 0, +1) of the horizontal drive of its imbalance: where a disk on
+    the floor would go. Locked: the net force Fx. Free: the virtual work of a rolling step.
+    The moment row is the counter-clockwise moment over the radius (a contact's T, along
+    t = (-n_y, n_x) at r n from the centre, gives r (n x T t) = +r T); rolling by dx on the
+    floor turns the disk by -dx / r, so the net load does (Fx - M / r) dx of work."""
+    imb = res.imbalance
+    drive = imb[:, 0] - imb[:, 2] if rotation == "free" else imb[:, 0].copy()
+    weight = packing.gs * np.pi * packing.radii**2
+    return np.where(np.abs(drive) > _DRIVE_TOL * weight, np.sign(drive), 0).astype(np.int8)
+
+
+def _pushed_rows(res: stability.StabilityResult, floor: np.ndarray, x: np.ndarray,
+                 start: np.ndarray, direction: np.ndarray):
+    """The floor disks that touch, in a row, one of ``start`` on the side it is driven to
+    (``direction``): a push passes along a row of touching floor disks. Returns a direction
+    per disk (0: not pushed; pushed from both sides: 0 too)."""
+    pair = (res.j >= 0) & floor[res.i] & floor[np.maximum(res.j, 0)]
+    nbr: dict = {}
+    for u, v in zip(res.i[pair].tolist(), res.j[pair].tolist()):
+        nbr.setdefault(u, []).append(v)
+        nbr.setdefault(v, []).append(u)
+    push = np.zeros(x.size, np.int8)
+    seen = set()
+    for s0 in start.tolist():
+        s = int(direction[s0])
+        stack = [s0]
+        while stack:
+            u = stack.pop()
+            for v in nbr.get(u, ()):
+                if s * (x[v] - x[u]) > 0 and (v, s) not in seen:
+                    seen.add((v, s))
+                    push[v] = s if push[v] in (0, s) and (v, -s) not in seen else 0
+                    stack.append(v)
+    return push
+
+
+def _order(current: Packing, released: np.ndarray, floor: np.ndarray, direction: np.ndarray):
+    """The released disks in the order they are re-placed, and each one's slide direction.
+    Floor disks first: the non-sliding ones, then those sliding to -x left-most first, then
+    those sliding to +x right-most first; then the rest lowest centre first; ties by index."""
+    d, x, y = direction[released], current.centers[released, 0], current.centers[released, 1]
+    group = np.where(floor[released], np.select([d == 0, d < 0], [0, 1], 2), 3)
+    along = np.select([group == 1, group == 2, group == 3], [x, -x, y], 0.0)
+    order = released[np.lexsort((released, along, group))]
+    return order, np.where(floor[order], direction[order], 0).astype(np.int8)
+
+
 def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100, progress=None,
            time_limit: float = 3600.0):
     """Settle a packing (SPEC 7.2); returns ``(Packing, SettleRecord)``.
@@ -123,23 +172,41 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
         depth[same] += 1
         depth[np.setdiff1d(res.unstable, same)] = 0
         seeds, frontier = res.unstable, res.unstable
+        # A support released so is wedged away from the disk that released it (the check may
+        # leave the imbalance on the stuck disk, e.g. a wide cradle: then its own drive is 0).
+        wedge = np.zeros(current.n)
+        x = current.centers[:, 0]
         for level in range(1, int(depth[res.unstable].max(initial=0)) + 1):
             frontier = frontier[depth[frontier] >= level] if level == 1 else frontier
-            frontier = np.unique(current.supports[frontier].ravel())
-            frontier = frontier[frontier >= 0]
+            child = np.repeat(frontier, 2)
+            parent = current.supports[frontier].ravel()
+            child, parent = child[parent >= 0], parent[parent >= 0]
+            np.add.at(wedge, parent, np.sign(x[parent] - x[child]))
+            frontier = np.unique(parent)
             seeds = np.union1d(seeds, frontier)
         if depth[res.unstable].max(initial=0) > _MAX_DEPTH:
             reason = "stalled"
             break
+        # Where a floor disk slides: its own drive, else its wedge.
+        floor = np.zeros(current.n, bool)
+        floor[res.i[res.j == FLOOR]] = True
+        drive = slide_drive(current, res, rotation)
+        direction = np.where(floor, np.where(drive != 0, drive, np.sign(wedge)), 0).astype(np.int8)
+        # A floor disk driven but stuck (or released for a stuck disk) pushes the row of floor
+        # disks it touches on that side: the check may leave the imbalance on the first of them.
+        stuck = np.union1d(res.unstable[depth[res.unstable] >= 1], np.setdiff1d(seeds, res.unstable))
+        push = _pushed_rows(res, floor, x, stuck[direction[stuck] != 0], direction)
+        direction = np.where(direction != 0, direction, push).astype(np.int8)
+        seeds = np.union1d(seeds, np.flatnonzero(push))
         released = resting_on(current, seeds)
-        # Lowest centre first, ties by index.
-        order = released[np.lexsort((released, current.centers[released, 1]))]
+        order, slide = _order(current, released, floor, direction)
         frictionless = np.ones(order.size, np.uint8) if rotation == "free" else \
             np.isin(order, seeds).astype(np.uint8)
         before = current.centers
         centers, stop, supports = _core.refall(
             current.centers, current.radii, current.stop_code, current.supports, current.width,
-            current.theta, current.cohesion, current.gs, current.walls, order, frictionless)
+            current.theta, current.cohesion, current.gs, current.walls, order, frictionless,
+            slide=slide)
         current = Packing(centers, current.radii, stop, supports, current.params, current.draws)
         res = stability.check(current, rotation=rotation, time_limit=time_limit)
         rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0))

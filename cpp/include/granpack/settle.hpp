@@ -18,10 +18,20 @@ struct RefallResult {
 
 // Re-places disks order[0..k) in that order, each falling from its current centre; the others
 // stay. frictionless[q] != 0: disk order[q]'s one-contact test uses theta = 0 and C = 0 (a disk
-// that rolls, or one the collective check found unable to hold). progress(q) is called every
-// few thousand disks; returning false stops early.
+// that rolls, or one the collective check found unable to hold). slide (optional, -1, 0 or +1
+// per q): a disk that rests on the floor (centre at height r within the touching tolerance) and
+// was not lifted first slides along the floor in that direction of x until it touches a held
+// disk, a released floor disk not yet re-placed, or a wall; without walls, at most kOpenSlide
+// of its diameters. A disk that already touches one on that side does not move. Then it falls
+// from there (onto the floor).
+// progress(q) is called every few thousand disks; returning false stops early.
 RefallResult refall(const DepositionParams& params, const PackingArrays& packing,
                     const int64_t* order, size_t k, const uint8_t* frictionless,
-                    const std::function<bool(size_t)>& progress = {});
+                    const std::function<bool(size_t)>& progress = {},
+                    const int8_t* slide = nullptr);
+
+// Nothing else ends a slide on an open floor: a disk moves at most this many of its diameters
+// per re-placement (the next check pushes it again if it must go on), not out of sight.
+constexpr double kOpenSlide = 1.0;
 
 }  // namespace granpack
