@@ -50,10 +50,9 @@ def assert_settled_geometry(p, rel=1e-9):
 
 def test_settled_random_scenes_stand_by_the_oracle():
     rng = np.random.default_rng(7)
-    done = {"converged": 0, "moved": 0}
+    done = {"converged": 0, "moved": 0, "theta0": 0}
     for _ in range(40):
         r, x, kw = random_scene(rng, 50)
-        kw["theta"] = max(kw["theta"], 0.2)  # a frictionless floor cannot hold a pushed row
         p = granpack.deposit(r, x, **kw)
         for rot in ("locked", "free"):
             q, rec = settle(p, rotation=rot, max_rounds=40)
@@ -66,7 +65,9 @@ def test_settled_random_scenes_stand_by_the_oracle():
             assert (rec.stop_reason == "stable") == rec.converged
             done["converged"] += rec.converged
             done["moved"] += not np.array_equal(q.centers, p.centers)
-    assert done["converged"] >= 60 and done["moved"] >= 20, done
+            done["theta0"] += rec.converged and kw["theta"] == 0.0
+    # 76 of 80 settle (measured); 60 did before floor disks could slide, 13 of 18 at theta 0.
+    assert done["converged"] >= 74 and done["theta0"] >= 16 and done["moved"] >= 20, done
 
 
 def test_settling_a_friction_pile_converges():
@@ -166,3 +167,183 @@ def test_a_settled_packing_saves_loads_and_takes_a_layer(tmp_path):
     top = granpack.deposit(np.full(50, 0.02), np.linspace(0.05, 0.95, 50), onto=q, theta=0.4)
     assert top.n == q.n + 50 and np.array_equal(top.supports[:q.n], q.supports)
     assert_settled_geometry(top)
+
+
+def _cradle(gap, theta, *, walls=True, extra=()):
+    """Two floor disks 2 gap apart, a third cradled on them (supports recorded), and optional
+    extra floor disks at the abscissae `extra`; r = 0.05 in a box of width 1."""
+    r, dx = 0.05, 0.05 + gap
+    c = [(0.5 - dx, r), (0.5 + dx, r), (0.5, r + math.sqrt(4 * r * r - dx * dx))] + \
+        [(x, r) for x in extra]
+    n = len(c)
+    sup = np.tile([granpack.FLOOR, granpack.NO_SUPPORT], (n, 1))
+    sup[2] = (0, 1)
+    stop = np.zeros(n, np.int8)
+    stop[2] = 3
+    return granpack.Packing(np.array(c), np.full(n, r), stop, sup,
+                            dict(width=1.0, theta=theta, cohesion=0.0, gs=1.0, walls=walls, n=n))
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+@pytest.mark.parametrize("gap, theta", [(0.02, 0.0), (0.045, 0.0), (0.045, 0.6)])
+def test_a_cradle_pushed_apart_opens_along_the_floor(gap, theta, rotation):
+    """The floor disks slide (or roll) outwards to the walls, the top disk falls to the floor.
+    A narrow cradle leaves the imbalance on the floor disks, a wide one (alpha > 45 deg) on the
+    top disk (its supports are wedged apart once it is stuck); at theta 0.6 with rotation free
+    the floor disks carry only a moment: they roll away by the sign of -M/r."""
+    p = _cradle(gap, theta)
+    if stability.check(p, rotation=rotation).stable:
+        assert rotation == "locked" and theta > 0
+        return
+    q, rec = settle(p, rotation=rotation)
+    assert rec.converged and oracle.check(q, rotation)[0]
+    assert q.centers.tolist() == [[0.05, 0.05], [1.0 - 0.05, 0.05], [0.5, 0.05]]
+    assert q.stop.tolist() == ["floor"] * 3
+    assert q.supports.tolist() == [[granpack.FLOOR, granpack.NO_SUPPORT]] * 3
+    assert_settled_geometry(q)
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_a_sliding_floor_disk_stops_at_the_first_disk_it_meets(rotation):
+    q, rec = settle(_cradle(0.02, 0.0, extra=[0.2, 0.1]), rotation=rotation)
+    assert rec.converged and oracle.check(q, rotation)[0]
+    r = 0.05
+    assert np.allclose(q.centers[:3], [[0.2 + 2 * r, r], [1 - r, r], [0.5, r]], rtol=0, atol=1e-15)
+    assert q.centers[3:].tolist() == [[0.2, r], [0.1, r]]  # balanced: they stay
+    assert_settled_geometry(q)
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_on_an_open_floor_a_disk_slides_one_diameter_per_round(rotation):
+    q, rec = settle(_cradle(0.02, 0.0, walls=False), rotation=rotation)
+    r, dx = 0.05, 0.07
+    assert rec.converged and rec.rounds == 1
+    assert np.allclose(q.centers, [[0.5 - dx - 2 * r, r], [0.5 + dx + 2 * r, r], [0.5, r]],
+                       rtol=0, atol=1e-15)
+
+
+def _slide_oracle(c, r, width, walls, order, slide):
+    """Where each disk of `order` (all on the floor) ends, sliding in turn by brute force: the
+    first disk whose circle its path y = r meets (every other disk where it is now), a wall,
+    or one diameter on an open floor; blocked at once by a disk it touches on that side."""
+    c = [list(map(float, p)) for p in c]
+    for i, s in zip(order, slide):
+        x, ri = c[i][0], float(r[i])
+        run = ((width - ri - x) if s > 0 else (x - ri)) if walls else 2 * ri
+        for j in range(len(r)):
+            if j == i or s == 0:
+                continue
+            dx, dy, reach = s * (c[j][0] - x), c[j][1] - ri, ri + float(r[j])
+            if dx <= 0 or abs(dy) >= reach:
+                continue
+            if math.hypot(dx, dy) - reach <= 1e-9 * reach:
+                run = 0.0
+            else:
+                run = min(run, dx - math.sqrt(reach * reach - dy * dy))
+        if s != 0 and run > 0:
+            c[i][0] = x + s * run
+        c[i][1] = ri
+    return np.array(c)
+
+
+def test_slide_geometry_matches_a_brute_force_oracle():
+    rng = np.random.default_rng(11)
+    checked = {"moved": 0, "blocked": 0, "walls": 0}
+    for trial in range(150):
+        walls = bool(rng.random() < 0.6)
+        width, n = 1.0, int(rng.integers(2, 14))
+        r, c = [], []
+        while len(r) < n:  # floor disks and some low disks above, none overlapping
+            ri = float(rng.uniform(0.01, 0.06))
+            y = ri if rng.random() < 0.7 else float(rng.uniform(ri, 4 * ri + 0.05))
+            x = float(rng.uniform(ri, width - ri))
+            if all(math.hypot(x - a, y - b) >= ri + rb for (a, b), rb in zip(c, r)):
+                r.append(ri)
+                c.append((x, y))
+        r, c = np.array(r), np.array(c)
+        if rng.random() < 0.3:  # make exact contacts: put a floor disk against its neighbour
+            fl = np.flatnonzero(np.abs(c[:, 1] - r) == 0)
+            if fl.size >= 2:
+                a, b = sorted(fl[:2], key=lambda k: c[k, 0])
+                dy = r[b] - r[a]
+                c[b, 0] = c[a, 0] + math.sqrt((r[a] + r[b]) ** 2 - dy * dy)
+                if c[b, 0] + r[b] > width or any(
+                        k != b and math.hypot(*(c[b] - c[k])) < r[b] + r[k] - 1e-12 for k in range(n)):
+                    continue
+        floor = np.flatnonzero(c[:, 1] == r)
+        if floor.size == 0:
+            continue
+        rel = rng.permutation(floor)[:int(rng.integers(1, floor.size + 1))]
+        slide = rng.integers(-1, 2, rel.size).astype(np.int8)
+        cen, stop, sup = granpack._core.refall(
+            c, r, np.zeros(n, np.int8), np.tile([granpack.FLOOR, granpack.NO_SUPPORT], (n, 1)),
+            width, 0.0, 0.0, 1.0, walls, rel.astype(np.int64), np.zeros(rel.size, np.uint8),
+            slide=slide)
+        want = _slide_oracle(c, r, width, walls, rel.tolist(), slide.tolist())
+        assert np.allclose(cen, want, rtol=0, atol=1e-12), (trial, cen - want)
+        assert np.all(stop[rel] == 0) and np.all(sup[rel] == [granpack.FLOOR, granpack.NO_SUPPORT])
+        moved = cen[rel, 0] != c[rel, 0]
+        checked["moved"] += int(moved.sum())
+        checked["blocked"] += int((~moved & (slide != 0)).sum())
+        checked["walls"] += int(walls and np.any(np.isclose(cen[rel, 0], r[rel])
+                                                 | np.isclose(cen[rel, 0], width - r[rel])))
+    assert checked["moved"] > 100 and checked["blocked"] > 20 and checked["walls"] > 10, checked
+
+
+def test_refall_slide_bad_input():
+    p = _cradle(0.02, 0.0)
+    args = (p.centers, p.radii, p.stop_code, p.supports, 1.0, 0.0, 0.0, 1.0, True,
+            np.array([0, 1], np.int64), np.zeros(2, np.uint8))
+    for bad, what in (([1], "same length"), ([0, 2], r"slide\[1\] = 2"), ([-3, 0], r"slide\[0\]"),
+                      ([257, 0], r"slide\[0\] = 257"), ([0.5, 0], "integers")):
+        with pytest.raises(ValueError, match=what):
+            granpack._core.refall(*args, slide=np.array(bad))
+    cen, _, _ = granpack._core.refall(*args, slide=[-1, 1])
+    assert cen[0, 0] == 0.05 and cen[1, 0] == 0.95
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_a_row_pushed_apart_opens_from_its_outer_ends(rotation):
+    """Two touching pairs on a frictionless floor, a disk cradled between them: each pair is
+    pushed to its wall as a block (the outer disk first), the top disk falls to the floor."""
+    r = 0.05
+    p = _cradle(0.02, 0.0, extra=[0.5 - 0.07 - 2 * r, 0.5 + 0.07 + 2 * r])
+    q, rec = settle(p, rotation=rotation)
+    assert rec.converged and oracle.check(q, rotation)[0]
+    assert np.allclose(q.centers, [[3 * r, r], [1 - 3 * r, r], [0.5, r], [r, r], [1 - r, r]],
+                       rtol=0, atol=1e-15)
+    assert rec.rounds <= ROW_ROUNDS[rotation], rec
+
+
+ROW_ROUNDS = {"locked": 2, "free": 2}  # measured: the pairs move as blocks in round 2
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_a_frictionless_pile_settles_except_inside(rotation):
+    """pack(400, "S", theta=0) does not converge: disks inside the pile pushed sideways stay
+    where SPEC 3 puts them back (a limit of the model). But no floor disk is left unbalanced
+    (before floor disks could slide, settling stalled at once with unbalanced 0.51)."""
+    p = granpack.pack(400, "S", theta=0.0, seed=1)
+    q, rec = settle(p, rotation=rotation, max_rounds=30)
+    res = rec.final
+    floor = res.i[res.j == granpack.FLOOR]
+    assert not np.isin(res.unstable, floor).any()
+    assert rec.unbalanced[-1] < 0.25 * rec.unbalanced[0], rec
+    assert_settled_geometry(q)
+
+
+def test_released_floor_disks_go_first_outer_ends_first():
+    from granpack.settle import _order
+
+    r = 0.05
+    xs = [0.9, 0.1, 0.5, 0.3, 0.7]
+    c = [(x, r) for x in xs] + [(0.6, 0.2), (0.2, 0.15)]
+    p = granpack.Packing(np.array(c), np.full(7, r), np.zeros(7, np.int8),
+                         np.tile([granpack.FLOOR, granpack.NO_SUPPORT], (7, 1)),
+                         dict(width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=True, n=7))
+    floor = np.array([True] * 5 + [False] * 2)
+    direction = np.array([1, -1, 0, -1, 1, 1, -1], np.int8)
+    order, slide = _order(p, np.arange(7), floor, direction)
+    # the one that stays, then -x left-most first, +x right-most first, then the rest lowest first
+    assert order.tolist() == [2, 1, 3, 0, 4, 6, 5]
+    assert slide.tolist() == [0, -1, -1, 1, 1, 0, 0]

@@ -75,7 +75,8 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
   // Where disk id, on the floor, stops sliding in direction s (see settle.hpp).
   auto slide_to = [&](int64_t id, int s) {
     const double x = c[2 * id], y = r[id], ri = r[id];
-    const double run = params.walls ? s * ((s > 0 ? params.width - ri : ri) - x) : 2.0 * kOpenSlide * ri;
+    const double wall = s > 0 ? params.width - ri : ri;
+    const double run = params.walls ? s * (wall - x) : 2.0 * kOpenSlide * ri;
     if (!(run > 0.0)) return x;
     double best = run;
     auto meet = [&](const GridItem& d) {
@@ -99,6 +100,7 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
       });
       if (best <= go || go >= run) break;
     }
+    if (params.walls && best == run) return wall;  // exactly against it
     return best > 0.0 ? x + s * best : x;
   };
   dep.reserve(n);
