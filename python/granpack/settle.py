@@ -1,9 +1,10 @@
 """Settling (SPEC section 7.2): turn a deposited packing into one that stands.
 
 Each round: ``stability.check``; release the unstable disks and, transitively, every disk whose
-recorded supports include a released disk; re-place the released disks lowest centre first,
-each falling from where it is by the rule of SPEC section 3 with every other disk fixed (in the
-C++ engine). Our choices where the SPEC is silent:
+recorded supports include a released disk; re-place the released disks, each falling from where
+it is by the rule of SPEC section 3 with every other disk fixed (in the C++ engine). The rule of
+section 3 never moves a disk along the floor, so a floor disk pushed sideways would come back
+where it was; here it first slides. Our choices where the SPEC is silent:
 
 - A disk the check found unstable is re-placed with a frictionless one-contact test (theta = 0,
   C = 0): the check has just shown that it cannot hold where it is under the load it carries, and
@@ -11,14 +12,32 @@ C++ engine). Our choices where the SPEC is silent:
   it rests on one uses the scene's rule. With rotation "free" every released disk uses theta = 0
   (a round disk rolls off a single contact unless exactly on top).
 - "Rests on" follows the recorded supports, so every disk that stays keeps its supports.
+- Floor disks slide: a released disk on the floor moves along it before it falls, in the
+  direction of its drive, the horizontal part of the load its contacts could not balance
+  (``StabilityResult.imbalance``; with rotation "free" the virtual work of rolling, see
+  ``slide_drive``; below 1e-9 of its weight: none). It goes until it touches a disk (one held
+  where it is, or a released floor disk not re-placed yet) or a wall; one it already touches on
+  that side holds it where it is. Without walls nothing ends the floor: it slides at most one
+  diameter per round (the next check pushes it on if it must), so a heap's toes creep out
+  instead of shooting off.
+- Order: released floor disks first (nothing released lies below them): those that do not
+  slide, then those sliding to -x left-most first, then those sliding to +x right-most first
+  (a row pushed apart opens from its outer ends: each disk slides up to the one moved before
+  it); then the others lowest centre first; ties by index. (Lowest centre first for all would
+  order floor disks of different radii by size, not along the row.)
 - Ties during a re-fall rank disks by the order the engine holds them (fixed disks by index,
   then the re-placed ones in placement order), not by their index in the packing.
 - A disk found unstable again at the same place (its re-fall brought it back: a cradle, the
   floor) also releases its supports, one level deeper each time it is found stuck, with the
-  frictionless test: the failure lies below it.
+  frictionless test: the failure lies below it. A floor support released so whose own drive is
+  0 (the check may put the imbalance on the disk above, e.g. a wide cradle) is wedged away
+  from the disk that released it. A floor disk so released or stuck, with a drive, also
+  releases the row of floor disks it touches on that side, each driven the same way (the check
+  may put the imbalance on the first of a row, not on the one free to move).
 - Settling stops when the packing is stable, after ``max_rounds`` rounds, or when a disk stays
   stuck through more than _MAX_DEPTH levels (``stop_reason`` "stable", "max_rounds",
-  "stalled"; e.g. a row pushed apart on a frictionless floor).
+  "stalled"; e.g. disks inside a pile pushed sideways: SPEC 3 puts them back, and only floor
+  disks slide).
 """
 from __future__ import annotations
 
