@@ -103,9 +103,11 @@ def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
            f"({'rising' if falls else 'not monotone'} with theta), with rotation locked "
            + ", ".join(f"{angles[(t, 'locked')]:.0f}°" for t in SETTLE_THETAS)
            + ", against " + ", ".join(f"{unsettled.get(t, math.nan):.0f}°" for t in SETTLE_THETAS)
-           + " unsettled. Heaps rarely end stable: the rule of SPEC section 3 cannot slide a disk "
-           "along the floor, so the toe of a heap, pushed outwards, stays unbalanced ('stalled'); "
-           "the angles are those of the packing where settling stopped.", ""]
+           + " unsettled. Heaps rarely end stable: their floor disks slide outwards (one "
+           "diameter per round on an open floor), but disks inside a heap pushed sideways are "
+           "put back where they were by the rule of SPEC section 3 ('stalled'), and toes still "
+           "creeping out run out of rounds ('max_rounds'); the angles are those of the packing "
+           "where settling stopped.", ""]
     return md
 
 
