@@ -295,7 +295,8 @@ def test_refall_slide_bad_input():
     args = (p.centers, p.radii, p.stop_code, p.supports, 1.0, 0.0, 0.0, 1.0, True,
             np.array([0, 1], np.int64), np.zeros(2, np.uint8))
     for bad, what in (([1], "same length"), ([0, 2], r"slide\[1\] = 2"), ([-3, 0], r"slide\[0\]"),
-                      ([257, 0], r"slide\[0\] = 257"), ([0.5, 0], "integers")):
+                      ([257, 0], r"slide\[0\] = 257"), ([0.5, 0], "integers"),
+                      (["a", "b"], "integers"), ([[0, 1]], "1-D")):
         with pytest.raises(ValueError, match=what):
             granpack._core.refall(*args, slide=np.array(bad))
     cen, _, _ = granpack._core.refall(*args, slide=[-1, 1])

@@ -25,8 +25,10 @@ py::tuple refall(const In<double>& centers, const In<double>& radii, const In<in
     if (!raw || raw.ndim() != 1 || raw.size() != order.size())
       throw std::invalid_argument("slide must be a 1-D array of the same length as order (" +
                                   std::to_string(order.size()) + ")");
-    if (raw.dtype().kind() == 'f')
-      throw std::invalid_argument("slide must hold integers -1, 0 or +1, got floats");
+    const char kind = raw.dtype().kind();
+    if (kind != 'i' && kind != 'u' && kind != 'b')
+      throw std::invalid_argument(std::string("slide must hold integers -1, 0 or +1, got dtype kind '") +
+                                  kind + "'");
     // Range-checked before narrowing to int8, so that 257 is not read as 1.
     const In<int64_t> wide = In<int64_t>::ensure(raw);
     for (py::ssize_t q = 0; q < wide.size(); ++q)
