@@ -66,8 +66,9 @@ def test_settled_random_scenes_stand_by_the_oracle():
             done["converged"] += rec.converged
             done["moved"] += not np.array_equal(q.centers, p.centers)
             done["theta0"] += rec.converged and kw["theta"] == 0.0
-    # 76 of 80 settle (measured); 60 did before floor disks could slide, 13 of 18 at theta 0.
-    assert done["converged"] >= 74 and done["theta0"] >= 16 and done["moved"] >= 20, done
+    # Measured: 76 of 80 settle, 16 of the 18 at theta 0; before floor disks could slide, 60
+    # and 13 (a little room: which disks the LP calls unstable is not unique).
+    assert done["converged"] >= 72 and done["theta0"] >= 15 and done["moved"] >= 20, done
 
 
 def test_settling_a_friction_pile_converges():
