@@ -71,6 +71,9 @@ class StabilityResult:
     residual: float
     total_weight: float
     timings: dict = field(default_factory=dict)
+    # The slack LP's optimal basis, keyed by contact, for check(..., warm=this result); None
+    # when no slack LP was solved. Private: not part of summary() or the comparison.
+    _basis: object = field(default=None, compare=False)
 
     def __repr__(self) -> str:
         t = self.timings.get("total", float("nan"))
@@ -218,6 +221,8 @@ def _warm_basis(packing, c, cols, dof, target):
 
 _quiet = []
 _WARM_STRATEGY = [4]  # HiGHS's primal simplex from a warm basis (1: dual)
+_ROUND_STRATEGY = [4]  # the simplex from a previous check's basis (check(warm=...)): primal
+_WARM_MAX_CHANGED = 0.2  # ... used only when at most this fraction of the contacts changed
 _LAST_INFO = {}
 
 
@@ -244,13 +249,18 @@ def _new_highs():
     return h
 
 
-def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True):
+def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True, *,
+                 start=None, out=None):
     """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
     ``basic``: the basic column of every row, to start the simplex from. crossover=False (with
-    method "ipm"): the interior point's own solution, not a vertex; the caller verifies it."""
+    method "ipm"): the interior point's own solution, not a vertex; the caller verifies it.
+    ``start``: (column statuses, row statuses) as HighsBasisStatus codes, a possibly incomplete
+    or singular basis that HiGHS repairs (an "alien" basis) and starts the simplex from.
+    ``out``: a dict that receives the final basis (same codes) under "col" and "row"."""
     import highspy
 
     h = _new_highs()
+    h.HandleUserInterrupt = True  # without it cancelSolve() is a no-op: HiGHS polls this flag
     h.setOptionValue("output_flag", False)
     h.setOptionValue("time_limit", float(time_limit))
     h.setOptionValue("primal_feasibility_tolerance", _FEAS_TOL)
@@ -278,6 +288,18 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, cross
         h.setBasis(basis)
         if method != "ipm":
             h.setOptionValue("simplex_strategy", _WARM_STRATEGY[0])
+    if start is not None:
+        code = list(highspy.HighsBasisStatus.__members__.values())
+        code = {int(v): v for v in code}
+        table = [code.get(k) for k in range(max(code) + 1)]
+        basis = highspy.HighsBasis()
+        basis.col_status = [table[k] for k in start[0].tolist()]
+        basis.row_status = [table[k] for k in start[1].tolist()]
+        basis.valid = True
+        basis.alien = True  # HiGHS completes it with logicals and repairs a singular one
+        if h.setBasis(basis) != highspy.HighsStatus.kOk:
+            raise StabilityError("HiGHS refused the warm-start basis")
+        h.setOptionValue("simplex_strategy", _ROUND_STRATEGY[0])
     # HiGHS runs in its own thread (it releases the GIL) so that Ctrl-C can cancel it.
     thread = h.startSolve()
     try:
@@ -292,7 +314,35 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, cross
     status = h.modelStatusToString(h.getModelStatus())
     _LAST_INFO.update(iterations=h.getInfo().simplex_iteration_count)
     x = np.asarray(h.getSolution().col_value) if status == "Optimal" else None
+    if out is not None and status == "Optimal":
+        basis = h.getBasis()
+        if basis.valid:
+            out["col"] = np.array([int(v) for v in basis.col_status], np.int8)
+            out["row"] = np.array([int(v) for v in basis.row_status], np.int8)
     return status, x
+
+
+def _contact_key(n, c):
+    """One integer per contact, the same for the same (i, j) pair in any packing of n disks."""
+    return c.i.astype(np.int64) * (n + 4) + (c.j.astype(np.int64) + 4)
+
+
+def _mapped_basis(prev, n, c, types):
+    """A previous slack LP's basis on this packing's contacts: a contact kept (the same (i, j))
+    keeps its columns' statuses, a new one starts nonbasic at 0; slack columns and rows keep
+    theirs (the same disks). Lost basic columns leave it incomplete: HiGHS completes it.
+    Returns ((column statuses, row statuses), the fraction of contacts new or moved)."""
+    key = _contact_key(n, c)
+    order = np.argsort(prev["key"], kind="stable")
+    sk = prev["key"][order]
+    pos = np.minimum(np.searchsorted(sk, key), max(sk.size - 1, 0))
+    found = (sk[pos] == key) if sk.size else np.zeros(key.size, bool)
+    col = np.zeros((types, key.size), np.int8)  # 0: kLower
+    col[:, found] = prev["col"][:, order[pos[found]]]
+    same = found.copy()
+    same[found] = np.all(prev["normal"][order[pos[found]]] == c.normal[found], axis=1)
+    changed = 1.0 - same.mean() if key.size else 0.0
+    return (np.concatenate([col.ravel(), prev["slack"]]), prev["row"]), changed
 
 
 def _verified(A, b, lower, upper, x):
@@ -304,7 +354,7 @@ def _verified(A, b, lower, upper, x):
 
 def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
           method: str = "auto", feasibility_first: bool = True, warm_start: bool = True,
-          contacts=None) -> StabilityResult:
+          contacts=None, warm=None) -> StabilityResult:
     """Is the packing statically stable (SPEC section 7.1)?
 
     rotation: "locked" (disks slide but never roll: the paper's assumption) or "free" (disks
@@ -315,7 +365,13 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     point with crossover for the slack LP: the fastest measured). feasibility_first=False solves the
     slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
     simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
-    supports (measured: it helps with rotation "free", not "locked"). Raises StabilityError when
+    supports (measured: it helps with rotation "free", not "locked"). warm: the StabilityResult
+    of an earlier check of a packing of the same disks (same rotation; e.g. the previous round
+    of settling): the slack LP is solved by HiGHS's simplex from that result's optimal basis,
+    mapped onto this LP (contact columns by their (i, j) pair, slack columns and rows by disk;
+    new contacts start at 0), which HiGHS completes and repairs; ignored when that result has
+    no basis (it was stable). The answer means the same (the same optimum); the unstable set
+    is the vertex the simplex reaches. Raises StabilityError when
     HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
     """
     from ._extras import need
@@ -330,6 +386,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to check")
+    if warm is not None and not isinstance(warm, StabilityResult):
+        raise ValueError(f"warm must be a StabilityResult or None, got {type(warm).__name__}")
+    if warm is not None and (warm.rotation != rotation or warm.slack.size != packing.n):
+        raise ValueError(f"warm: a result of rotation {warm.rotation!r} on {warm.slack.size} "
+                         f"disks cannot start a check of rotation {rotation!r} on {packing.n}")
     f = _weights_and_loads(packing, loads)
     c = packing.contacts() if contacts is None else contacts
     _refuse_overlaps(packing, c)
@@ -375,6 +436,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         # Any other undecided status ("Unknown": numerical trouble): the slack LP, always
         # feasible and bounded, decides instead.
     slack = signed = np.zeros(dof * n)
+    basis = None
     if x is None:
         t2 = time.perf_counter()
         rows = A.shape[0]
@@ -382,18 +444,32 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                       format="csc")
         lo2 = np.concatenate([lo_s, np.zeros(2 * rows)])
         up2 = np.concatenate([up_s, np.full(2 * rows, np.inf)])
-        cost = np.concatenate([np.zeros(A.shape[1]), row_w / total, row_w / total])
+        # Each slack costs its force over the mean weight (O(1) costs, so that HiGHS's absolute
+        # dual tolerance is relative: with costs ~1/N the optimum was off by ~1e-8 at 10^3 disks)
+        cost = np.concatenate([np.zeros(A.shape[1]), row_w / wbar, row_w / wbar])
         # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
         slack_method = "ipm" if method == "auto" else method
-        basic = None
-        if warm_start and slack_method != "ipm":
+        basic = start = None
+        if warm is not None and warm._basis is not None and warm._basis["types"] == len(cols):
+            mapped, changed = _mapped_basis(warm._basis, packing.n, c, len(cols))
+            if changed <= _WARM_MAX_CHANGED:  # else the interior point is faster (measured)
+                start, slack_method = mapped, "simplex"
+                timings["warm_mapped"] = time.perf_counter() - t2
+        if start is None and warm_start and slack_method != "ipm":
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
-        status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic)
+        out = {}
+        status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic,
+                                 start=start, out=out)
+        if status not in ("Optimal", "Time limit reached") and start is not None:
+            # The warm simplex failed to decide: the default interior point decides instead.
+            timings["slack_warm_failed"] = time.perf_counter() - t2
+            slack_method = "ipm" if method == "auto" else method
+            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, out=out)
         if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and method == "auto":
             # The interior point can stall ("Unknown") where the simplex does not: retry with it.
             timings["slack_ipm_failed"] = time.perf_counter() - t2
-            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "simplex")
+            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "simplex", out=out)
         timings["slack"] = time.perf_counter() - t2
         if status != "Optimal":
             raise StabilityError(f"HiGHS could not solve the slack LP: status {status!r} "
@@ -401,6 +477,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         x = y[:A.shape[1]]
         sp_, sm_ = y[A.shape[1]:A.shape[1] + rows] * row_w, y[A.shape[1] + rows:] * row_w
         slack, signed = sp_ + sm_, sp_ - sm_
+        if "col" in out:
+            ncol = A.shape[1]
+            basis = dict(key=_contact_key(packing.n, c), normal=c.normal,
+                         col=out["col"][:ncol].reshape(len(cols), m),
+                         slack=out["col"][ncol:], row=out["row"], types=len(cols))
     # Recover N and T from the cone-edge columns.
     parts = x.reshape(len(cols), m) * wbar
     N = sum(cn * p for (cn, _), p in zip(cols, parts))
@@ -420,4 +501,4 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                            slack=per_disk, imbalance=imbalance, i=c.i, j=c.j, normal=c.normal, N=N, T=T, margin=margin,
                            rotation=rotation, status="feasible" if stable else "infeasible",
                            residual=float(np.abs(resid).sum() / total), total_weight=total,
-                           timings=timings)
+                           timings=timings, _basis=basis)
