@@ -208,3 +208,55 @@ def test_an_unverified_interior_point_is_not_trusted(monkeypatch):
     assert calls[0] == ("ipm", False) and len(calls) >= 2, calls  # the fallback ran
     assert res.stable and res.residual <= 1e-9
     assert "feasibility_ipm_unverified" in res.timings
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
+    """Each round's check in settle (warm-started from the round before) reaches the same
+    optimum as a cold check and as the oracle; on late rounds (few contacts changed) it does
+    start from the previous basis."""
+    real = stability.check
+    seen = []
+
+    def spy(q, **kw):
+        r = real(q, **kw)
+        seen.append((q, kw, r))
+        return r
+
+    monkeypatch.setattr(stability, "check", spy)
+    for seed in (3, 5):
+        granpack.settle(granpack.pack(250, "S", theta=0.4, seed=seed), rotation=rotation,
+                        max_rounds=8)
+    assert sum(kw.get("warm") is not None for _, kw, _ in seen) >= 2
+    for q, kw, w in seen:
+        cold = real(q, rotation=rotation)
+        stable, unbalanced = oracle.check(q, rotation)
+        assert w.stable == cold.stable == stable, (w, cold, stable)
+        assert abs(w.unbalanced - unbalanced) <= 1e-9 and abs(cold.unbalanced - unbalanced) <= 1e-9
+        assert w.residual <= 1e-9 + w.unbalanced and np.all(w.N >= 0)
+        assert w.unstable.size == 0 if w.stable else w.unstable.size > 0
+    assert sum("warm_mapped" in w.timings for _, _, w in seen) >= 1, "the warm basis was never used"
+
+
+def test_a_warm_start_from_its_own_result_needs_no_pivots():
+    """The mapped basis of the same packing is its optimal basis: the simplex starts optimal.
+    (Fails if the mapping of contacts to columns is scrambled.)"""
+    p = granpack.pack(300, "S", theta=0.4, seed=1)
+    for rot in ("locked", "free"):
+        cold = stability.check(p, rotation=rot)
+        assert not cold.stable
+        w = stability.check(p, rotation=rot, warm=cold)
+        assert "warm_mapped" in w.timings
+        assert stability._LAST_INFO["iterations"] == 0
+        assert w.unbalanced == pytest.approx(cold.unbalanced, abs=1e-12)
+
+
+def test_warm_bad_input():
+    p = granpack.pack(30, "S", theta=0.4, seed=0)
+    r = stability.check(p)
+    with pytest.raises(ValueError, match="warm"):
+        stability.check(p, warm="previous")
+    with pytest.raises(ValueError, match="warm"):
+        stability.check(p, rotation="free", warm=r)
+    with pytest.raises(ValueError, match="warm"):
+        stability.check(p.first(20), warm=r)

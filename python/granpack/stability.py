@@ -18,9 +18,15 @@ bench/results/stability.md for the alternatives measured):
   crossover, so the solution is a vertex):
   ``min sum(s+ + s-)`` with ``A x + s+ - s- = b``; its optimum over the total weight is
   ``unbalanced``.
+- The slack LP's costs are each slack's force over the mean weight (O(1), so that HiGHS's
+  absolute dual tolerance is a relative one; with costs over the total weight, ~1/N, the
+  optimum came out 5.8e-9 above the oracle's on a 10^3-disk packing).
+- ``warm=`` (settling passes the previous round's result): the slack LP by HiGHS's primal
+  simplex from the previous optimal basis, mapped by contact (i, j), when at most 20 % of the
+  contacts are new or moved; else the interior point (faster when much changed, measured).
 - The unstable disks are those whose equations carry slack (> 1e-9 of the disk's weight) in
   the optimal vertex HiGHS returns. The optimum is unique, that set is not: it is the one
-  HiGHS's simplex finds, a deterministic function of the packing.
+  HiGHS's simplex finds, a deterministic function of the packing (and of ``warm``).
 """
 from __future__ import annotations
 
@@ -367,11 +373,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
     supports (measured: it helps with rotation "free", not "locked"). warm: the StabilityResult
     of an earlier check of a packing of the same disks (same rotation; e.g. the previous round
-    of settling): the slack LP is solved by HiGHS's simplex from that result's optimal basis,
-    mapped onto this LP (contact columns by their (i, j) pair, slack columns and rows by disk;
-    new contacts start at 0), which HiGHS completes and repairs; ignored when that result has
-    no basis (it was stable). The answer means the same (the same optimum); the unstable set
-    is the vertex the simplex reaches. Raises StabilityError when
+    of settling): the slack LP is solved by HiGHS's primal simplex from that result's optimal
+    basis, mapped onto this LP (contact columns by their (i, j) pair, slack columns and rows by
+    disk; new contacts start at 0), which HiGHS completes and repairs, when at most 20 % of the
+    contacts are new or have moved (else as without warm: the interior point is faster then);
+    ignored when that result has no basis (it was stable). The answer means the same (the same
+    optimum); the unstable set is the vertex the simplex reaches. Raises StabilityError when
     HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
     """
     from ._extras import need
