@@ -8,6 +8,9 @@ rounds (released disks, unbalanced against run time).
     python bench/bench_stability.py --stable 100    # feasibility LP on stable packings: a
                                                     # 100 x 100 hexagonal lattice (and --settled N)
     python bench/bench_stability.py --highs-log 10000 locked   # HiGHS's own log of check
+    python bench/bench_stability.py --settle-warm 1000 3000 --seeds 1 2 --reps 2
+        # settle with each round's check cold (the interior point, as before warm starts) and
+        # as settle runs it (warm=previous round; also without the feasibility LP), alternating
 
 Packings: pack(N, "S", theta=0.4, seed=1). Writes bench/results/stability.md.
 """
@@ -86,6 +89,52 @@ def stable_rows(packings):
     return lines
 
 
+SETTLE_CHECKS = {  # how settle's per-round check is run: a change of its keywords
+    "cold (interior point each round)": lambda kw: {k: v for k, v in kw.items() if k != "warm"},
+    "warm (settle's default: warm=previous round)": lambda kw: kw,
+    "warm, no feasibility LP": lambda kw: dict(kw, feasibility_first=False),
+}
+
+
+def settle_warm(sizes, seeds, reps, rotations=("locked",)):
+    """settle with each variant of its per-round check, alternating; median total times."""
+    real = stability.check
+    lines = ["", "## settle: warm starts of the per-round check", "",
+             "| N | seed | rotation | per-round check | rounds | stop | released | check time (s) | "
+             "total (s), median | ratio to cold |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for n in sizes:
+        for seed in seeds:
+            p = granpack.pack(n, "S", theta=0.4, seed=seed)
+            for rot in rotations:
+                got = {name: [] for name in SETTLE_CHECKS}
+                for _ in range(reps):
+                    for name, change in SETTLE_CHECKS.items():
+                        spent = []
+
+                        def timed(q, change=change, spent=spent, **kw):
+                            t = time.perf_counter()
+                            r = real(q, **change(kw))
+                            spent.append(time.perf_counter() - t)
+                            return r
+
+                        stability.check = timed
+                        try:
+                            t = time.perf_counter()
+                            _, rec = settle(p, rotation=rot)
+                            t = time.perf_counter() - t
+                        finally:
+                            stability.check = real
+                        got[name].append((t, sum(spent), rec))
+                base = float(np.median([g[0] for g in got[next(iter(got))]]))
+                for name, g in got.items():
+                    t, tc, rec = g[-1]
+                    med = float(np.median([x[0] for x in g]))
+                    lines.append(f"| {n} | {seed} | {rot} | {name} | {rec.rounds} | {rec.stop_reason} | "
+                                 f"{int(rec.released.sum())} | {tc:.2f} | {med:.2f} | {med / base:.2f} |")
+                    print(lines[-1], flush=True)
+    return lines
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--stable", type=int, nargs="*", default=[],
@@ -93,6 +142,11 @@ def main(argv=None):
     ap.add_argument("--settled", type=int, nargs="*", default=[],
                     help="N: pack(N) settled with rotation free")
     ap.add_argument("--highs-log", nargs=2, metavar=("N", "ROTATION"))
+    ap.add_argument("--settle-warm", type=int, nargs="*", default=[],
+                    help="N: settle with the per-round check cold and warm (only this table)")
+    ap.add_argument("--seeds", type=int, nargs="*", default=[1])
+    ap.add_argument("--reps", type=int, default=1)
+    ap.add_argument("--rotations", nargs="*", default=["locked"])
     ap.add_argument("--n", type=int, nargs="*", default=[1000, 3000, 10000])
     ap.add_argument("--settle", type=int, nargs="*", default=[1000, 3000])
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "stability.md"))
@@ -100,6 +154,10 @@ def main(argv=None):
     if args.highs_log:
         return highs_log(int(args.highs_log[0]), args.highs_log[1])
     stability.check(hexagonal(3))  # HiGHS's first start (library load) is not timed
+    if args.settle_warm:
+        lines = settle_warm(args.settle_warm, args.seeds, args.reps, args.rotations)
+        print("\n".join(lines))
+        return
     lines = ["# Stability benchmark", "",
              f"`python bench/bench_stability.py --n {' '.join(map(str, args.n))} --settle "
              f"{' '.join(map(str, args.settle))}"
