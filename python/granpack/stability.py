@@ -452,7 +452,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         lo2 = np.concatenate([lo_s, np.zeros(2 * rows)])
         up2 = np.concatenate([up_s, np.full(2 * rows, np.inf)])
         # Each slack costs its force over the mean weight (O(1) costs, so that HiGHS's absolute
-        # dual tolerance is relative: with costs ~1/N the optimum was off by ~1e-8 at 10^3 disks)
+        # dual tolerance is relative: with costs ~1/N the optimum was 5.8e-9 off at 10^3 disks)
         cost = np.concatenate([np.zeros(A.shape[1]), row_w / wbar, row_w / wbar])
         # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
         slack_method = "ipm" if method == "auto" else method
@@ -484,6 +484,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         x = y[:A.shape[1]]
         sp_, sm_ = y[A.shape[1]:A.shape[1] + rows] * row_w, y[A.shape[1] + rows:] * row_w
         slack, signed = sp_ + sm_, sp_ - sm_
+        if not np.any(slack.reshape(n, dof).sum(axis=1) > _SLACK_TOL * weight):
+            # Stable by the slack LP: its forces alone, checked like the feasibility LP's point,
+            # are the certificate (and unbalanced is then 0, as there).
+            xv = _verified(As, b, lo_s, up_s, x)
+            if xv is not None:
+                x, slack, signed = xv, np.zeros(dof * n), np.zeros(dof * n)
         if "col" in out:
             ncol = A.shape[1]
             basis = dict(key=_contact_key(packing.n, c), normal=c.normal,
