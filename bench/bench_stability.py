@@ -9,8 +9,8 @@ rounds (released disks, unbalanced against run time).
                                                     # 100 x 100 hexagonal lattice (and --settled N)
     python bench/bench_stability.py --highs-log 10000 locked   # HiGHS's own log of check
     python bench/bench_stability.py --settle-warm 1000 3000 --seeds 1 2 --reps 2
-        # settle with each round's check cold (the interior point, as before warm starts) and
-        # as settle runs it (warm=previous round; also without the feasibility LP), alternating
+        # settle with each round's check cold (as before warm starts), warm with the feasibility
+        # LP, and as settle runs it (warm=previous round, no feasibility LP), alternating
 
 Packings: pack(N, "S", theta=0.4, seed=1). Writes bench/results/stability.md.
 """
@@ -89,10 +89,11 @@ def stable_rows(packings):
     return lines
 
 
-SETTLE_CHECKS = {  # how settle's per-round check is run: a change of its keywords
-    "cold (interior point each round)": lambda kw: {k: v for k, v in kw.items() if k != "warm"},
-    "warm (settle's default: warm=previous round)": lambda kw: kw,
-    "warm, no feasibility LP": lambda kw: dict(kw, feasibility_first=False),
+SETTLE_CHECKS = {  # how settle's per-round check is run: a change of the keywords settle passes
+    "cold (as before: feasibility LP, then interior point)":
+        lambda kw: {k: v for k, v in kw.items() if k not in ("warm", "feasibility_first")},
+    "warm, with the feasibility LP": lambda kw: {k: v for k, v in kw.items() if k != "feasibility_first"},
+    "warm, no feasibility LP (settle's default)": lambda kw: kw,
 }
 
 
