@@ -132,11 +132,13 @@ def test_agrees_with_the_oracle_on_random_packings():
         r, x, kw = random_scene(rng, 40)
         p = granpack.deposit(r, x, **kw)
         for rot in ("locked", "free"):
-            res = stability.check(p, rotation=rot)
             stable, unbalanced = oracle.check(p, rot)
-            assert res.stable == stable, (kw, rot, res, unbalanced)
-            assert abs(res.unbalanced - unbalanced) <= 1e-9, (kw, rot, res, unbalanced)
-            assert res.unstable.size == 0 if stable else res.unstable.size > 0
+            for method in ("auto", "ipm"):  # the slack LP through its dual, and directly
+                res = stability.check(p, rotation=rot, method=method)
+                assert res.stable == stable, (kw, rot, method, res, unbalanced)
+                assert abs(res.unbalanced - unbalanced) <= 1e-9, (kw, rot, method, res, unbalanced)
+                assert res.unstable.size == 0 if stable else res.unstable.size > 0
+                assert res.residual <= res.unbalanced + 1e-9
             seen[stable] += 1
     assert seen[True] > 20 and seen[False] > 20, seen
 
@@ -238,12 +240,14 @@ def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
     assert sum("warm_mapped" in w.timings for _, _, w in seen) >= 1, "the warm basis was never used"
 
 
-def test_a_warm_start_from_its_own_result_needs_no_pivots():
+@pytest.mark.parametrize("method", ["auto", "ipm"])
+def test_a_warm_start_from_its_own_result_needs_no_pivots(method):
     """The mapped basis of the same packing is its optimal basis: the simplex starts optimal.
-    (Fails if the mapping of contacts to columns is scrambled.)"""
+    (Fails if the mapping of contacts to columns is scrambled; with "auto" the basis is the one
+    that the dual LP's basis stands for.)"""
     p = granpack.pack(300, "S", theta=0.4, seed=1)
     for rot in ("locked", "free"):
-        cold = stability.check(p, rotation=rot)
+        cold = stability.check(p, rotation=rot, method=method)
         assert not cold.stable
         w = stability.check(p, rotation=rot, warm=cold)
         assert "warm_mapped" in w.timings
@@ -260,3 +264,27 @@ def test_warm_bad_input():
         stability.check(p, rotation="free", warm=r)
     with pytest.raises(ValueError, match="warm"):
         stability.check(p.first(20), warm=r)
+
+
+def test_the_slack_lp_through_its_dual_is_checked(monkeypatch):
+    """The dual route's forces are the dual LP's multipliers; they are kept only when their
+    cost equals the dual optimum. Corrupted multipliers must send the LP to the interior point
+    (and give the oracle's answer), never come back as the optimum."""
+    p = granpack.pack(300, "S", theta=0.4, seed=1)
+    real = stability._highs_solve
+    corrupted = []
+
+    def corrupt(*args, **kw):
+        status, x = real(*args, **kw)
+        if kw.get("row_upper") is not None and "row_dual" in kw["out"]:
+            kw["out"]["row_dual"] = kw["out"]["row_dual"] * 0.9
+            corrupted.append(True)
+        return status, x
+
+    monkeypatch.setattr(stability, "_highs_solve", corrupt)
+    res = stability.check(p)
+    stable, unbalanced = oracle.check(p, "locked")
+    assert corrupted and "slack_dual_rejected" in res.timings
+    assert not res.stable and abs(res.unbalanced - unbalanced) <= 1e-9
+    monkeypatch.setattr(stability, "_highs_solve", real)
+    assert "slack_dual_rejected" not in stability.check(p).timings  # undisturbed: kept

@@ -227,6 +227,7 @@ def _warm_basis(packing, c, cols, dof, target):
 
 _quiet = []
 _WARM_STRATEGY = [4]  # HiGHS's primal simplex from a warm basis (1: dual)
+_AUTO_DUAL = {"locked": True, "free": True}  # method "auto": the slack LP through its dual
 _ROUND_STRATEGY = [4]  # the simplex from a previous check's basis (check(warm=...)): primal
 _WARM_MAX_CHANGED = 0.2  # ... used only when at most this fraction of the contacts changed
 _LAST_INFO = {}
@@ -256,13 +257,15 @@ def _new_highs():
 
 
 def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True, *,
-                 start=None, out=None):
+                 start=None, out=None, row_upper=None, options=()):
     """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
     ``basic``: the basic column of every row, to start the simplex from. crossover=False (with
     method "ipm"): the interior point's own solution, not a vertex; the caller verifies it.
     ``start``: (column statuses, row statuses) as HighsBasisStatus codes, a possibly incomplete
     or singular basis that HiGHS repairs (an "alien" basis) and starts the simplex from.
-    ``out``: a dict that receives the final basis (same codes) under "col" and "row"."""
+    ``out``: a dict that receives the final basis (same codes) under "col" and "row", and the
+    row duals under "row_dual". ``row_upper``: rows b <= A x <= row_upper instead of A x = b.
+    ``options``: further (name, value) HiGHS options."""
     import highspy
 
     h = _new_highs()
@@ -274,11 +277,13 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, cross
         h.setOptionValue("solver", method)
     if not crossover:
         h.setOptionValue("run_crossover", "off")
+    for name, value in options:
+        h.setOptionValue(name, value)
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
     lp.col_cost_ = np.asarray(cost, dtype=np.float64)
     lp.col_lower_, lp.col_upper_ = lower, upper
-    lp.row_lower_ = lp.row_upper_ = b
+    lp.row_lower_, lp.row_upper_ = b, b if row_upper is None else row_upper
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
     lp.a_matrix_.start_ = A.indptr.astype(np.int32)
     lp.a_matrix_.index_ = A.indices.astype(np.int32)
@@ -325,7 +330,61 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, cross
         if basis.valid:
             out["col"] = np.array([int(v) for v in basis.col_status], np.int8)
             out["row"] = np.array([int(v) for v in basis.row_status], np.int8)
+        out["row_dual"] = np.asarray(h.getSolution().row_dual)
     return status, x
+
+
+def _slack_by_dual(A, b, upper, weight, time_limit, out):
+    """The slack LP ``min weight (s+ + s-)``, ``A x + s+ - s- = b``, ``0 <= x <= upper``, solved
+    through its dual ``max b y - upper z``, ``A^T y - z <= 0``, ``-weight <= y <= weight``,
+    ``z >= 0`` (a z only for the bounded columns, the cohesive shears) by HiGHS's dual simplex.
+    y is a virtual velocity of every disk (a collapse mechanism). The forces x are the
+    multipliers of its rows (a vertex of the slack LP) and the slacks what x leaves unbalanced,
+    so the point returned balances every equation by construction; it is kept only if its cost
+    equals the dual optimum (the duality gap) to 1e-10 of the total cost bound, else
+    (status "Unknown", None). Returns (status, (x, s+, s-) or None)."""
+    import scipy.sparse as sp
+
+    bounded = np.flatnonzero(np.isfinite(upper))
+    D = A.T.tocsc()
+    if bounded.size:
+        pick = sp.csc_matrix((np.ones(bounded.size), (bounded, np.arange(bounded.size))),
+                             shape=(A.shape[1], bounded.size))
+        D = sp.hstack([D, -pick], format="csc")
+    cost = np.concatenate([-b, upper[bounded]])
+    lower = np.concatenate([-weight, np.zeros(bounded.size)])
+    top = np.concatenate([weight, np.full(bounded.size, np.inf)])
+    # Tighter than the primal LP's tolerances: a dual row violated by e is a force error e in x.
+    status, yz = _highs_solve(D, np.full(D.shape[0], -np.inf), lower, top, cost, time_limit,
+                              "simplex", row_upper=np.zeros(D.shape[0]), out=out,
+                              options=(("primal_feasibility_tolerance", 1e-10),
+                                       ("dual_feasibility_tolerance", 1e-10)))
+    if status != "Optimal":
+        return status, None
+    x = np.clip(-out["row_dual"], 0.0, upper)
+    r = b - A @ x
+    primal, dual = float(weight @ np.abs(r)), -float(cost @ yz)
+    if abs(primal - dual) > 1e-10 * max(1.0, float(weight @ np.abs(b))):
+        return "Unknown", None
+    return status, (x, np.maximum(r, 0.0), np.maximum(-r, 0.0))
+
+
+def _primal_basis(dual_out, upper):
+    """The slack LP's basis that a basis of its dual stands for (HighsBasisStatus codes, as
+    _highs_solve's ``out``): a force column is basic where its dual row is not (the row is
+    tight), at its upper bound where the cohesive shear's z is basic; a slack is basic where
+    its disk's velocity y sits at the bound of its sign. For check(warm=...): a basis HiGHS
+    completes and repairs if degenerate."""
+    lower, basic, at_upper = 0, 1, 2
+    rows_d, cols_d = dual_out["row"], dual_out["col"]
+    ncol, nrow = rows_d.size, cols_d.size - np.isfinite(upper).sum()
+    col = np.where(rows_d == basic, lower, basic).astype(np.int8)
+    bounded = np.flatnonzero(np.isfinite(upper))
+    col[bounded[cols_d[nrow:] == basic]] = at_upper
+    y = cols_d[:nrow]
+    plus = np.where(y == at_upper, basic, lower).astype(np.int8)
+    minus = np.where(y == lower, basic, lower).astype(np.int8)
+    return {"col": np.concatenate([col, plus, minus]), "row": np.zeros(nrow, np.int8)}
 
 
 def _contact_key(n, c):
@@ -388,8 +447,8 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     t0 = time.perf_counter()
     if rotation not in ROTATIONS:
         raise ValueError(f"rotation must be one of {ROTATIONS}, got {rotation!r}")
-    if method not in ("auto", "simplex", "ipm"):
-        raise ValueError(f"method must be 'auto', 'simplex' or 'ipm', got {method!r}")
+    if method not in ("auto", "simplex", "ipm", "dual"):
+        raise ValueError(f"method must be 'auto', 'simplex', 'ipm' or 'dual', got {method!r}")
     time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to check")
@@ -423,7 +482,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     if feasibility_first:
         zero = np.zeros(A.shape[1])
         status = None
-        if method == "auto":
+        if method in ("auto", "dual"):
             # The interior point without crossover: an interior feasible point, found much
             # faster than a vertex by the simplex (bench/results/stability.md), kept only if it
             # passes an explicit check (bounds and every equation to _FEAS_TOL of the disk's
@@ -455,7 +514,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         # dual tolerance is relative: with costs ~1/N the optimum was off by ~1e-8 at 10^3 disks)
         cost = np.concatenate([np.zeros(A.shape[1]), row_w / wbar, row_w / wbar])
         # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
-        slack_method = "ipm" if method == "auto" else method
+        slack_method = "ipm" if method in ("auto", "dual") else method
         basic = start = None
         if warm is not None and warm._basis is not None and warm._basis["types"] == len(cols):
             mapped, changed = _mapped_basis(warm._basis, packing.n, c, len(cols))
@@ -465,9 +524,20 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         if start is None and warm_start and slack_method != "ipm":
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
-        out = {}
-        status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic,
-                                 start=start, out=out)
+        out, y, status = {}, None, None
+        if start is None and (method == "dual" or (method == "auto" and _AUTO_DUAL[rotation])):
+            dual_out = {}
+            status, parts = _slack_by_dual(As, b, up_s, row_w / wbar, time_limit, dual_out)
+            timings["slack_dual"] = time.perf_counter() - t2
+            if parts is not None:
+                y = np.concatenate(parts)
+                out = _primal_basis(dual_out, up_s)
+            elif status != "Time limit reached":  # undecided: the interior point decides
+                timings["slack_dual_rejected"] = timings["slack_dual"]
+                slack_method = "ipm"
+        if y is None and status != "Time limit reached":
+            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic,
+                                     start=start, out=out)
         if status not in ("Optimal", "Time limit reached") and start is not None:
             # The warm simplex failed to decide: the default interior point decides instead.
             timings["slack_warm_failed"] = time.perf_counter() - t2
