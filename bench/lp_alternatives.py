@@ -33,7 +33,9 @@ def scaled_lp(p, rotation):
     As = (sp.diags(wbar / row_w) @ A).tocsc()
     b = np.zeros((p.n, dof))
     b[:, 1] = w
-    return As, b.ravel() / row_w, lo / wbar, up / wbar, row_w / total, c
+    # Each slack costs its force over the mean weight (as check: O(1) costs), so the optimum
+    # is N times unbalanced.
+    return As, b.ravel() / row_w, lo / wbar, up / wbar, row_w / wbar, c
 
 
 def slack_form(A, b, lo, up, wt):
@@ -197,6 +199,7 @@ def main():
     p = granpack.pack(args.n, "S", theta=args.theta, seed=1)
     stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     S, out = rows(p, args.rotation)
+    out = [(name, None if obj is None else obj / p.n, status, t) for name, obj, status, t in out]
     ref = out[0][1]
     print(f"`python bench/lp_alternatives.py --n {args.n} --rotation {args.rotation} --theta "
           f"{args.theta}` ({stamp}, {platform.machine()}): the slack LP of "
