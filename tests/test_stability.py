@@ -133,7 +133,7 @@ def test_agrees_with_the_oracle_on_random_packings():
         p = granpack.deposit(r, x, **kw)
         for rot in ("locked", "free"):
             stable, unbalanced = oracle.check(p, rot)
-            for method in ("auto", "ipm"):  # the slack LP through its dual, and directly
+            for method in ("auto", "dual"):  # the slack LP directly and through its dual
                 res = stability.check(p, rotation=rot, method=method)
                 assert res.stable == stable, (kw, rot, method, res, unbalanced)
                 assert abs(res.unbalanced - unbalanced) <= 1e-9, (kw, rot, method, res, unbalanced)
@@ -240,7 +240,7 @@ def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
     assert sum("warm_mapped" in w.timings for _, _, w in seen) >= 1, "the warm basis was never used"
 
 
-@pytest.mark.parametrize("method", ["auto", "ipm"])
+@pytest.mark.parametrize("method", ["ipm", "dual"])
 def test_a_warm_start_from_its_own_result_needs_no_pivots(method):
     """The mapped basis of the same packing is its optimal basis: the simplex starts optimal.
     (Fails if the mapping of contacts to columns is scrambled; with "auto" the basis is the one
@@ -282,9 +282,13 @@ def test_the_slack_lp_through_its_dual_is_checked(monkeypatch):
         return status, x
 
     monkeypatch.setattr(stability, "_highs_solve", corrupt)
-    res = stability.check(p)
-    stable, unbalanced = oracle.check(p, "locked")
-    assert corrupted and "slack_dual_rejected" in res.timings
-    assert not res.stable and abs(res.unbalanced - unbalanced) <= 1e-9
+    for rot, method in (("free", "auto"), ("locked", "dual")):
+        corrupted.clear()
+        res = stability.check(p, rotation=rot, method=method)
+        stable, unbalanced = oracle.check(p, rot)
+        assert corrupted and "slack_dual_rejected" in res.timings
+        assert not res.stable and abs(res.unbalanced - unbalanced) <= 1e-9
     monkeypatch.setattr(stability, "_highs_solve", real)
-    assert "slack_dual_rejected" not in stability.check(p).timings  # undisturbed: kept
+    for rot, method in (("free", "auto"), ("locked", "dual")):  # undisturbed: kept
+        res = stability.check(p, rotation=rot, method=method)
+        assert "slack_dual" in res.timings and "slack_dual_rejected" not in res.timings

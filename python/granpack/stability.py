@@ -14,10 +14,16 @@ bench/results/stability.md for the alternatives measured):
   second at 10^4 disks). With method "auto" it is solved by the interior point without
   crossover (a vertex is not needed: 2.4-3.8x faster than the simplex on a settled 10^4
   packing), and the point is kept only if, clipped to its bounds, it solves every equation to
-  1e-9 of the disk's weight; else HiGHS's simplex solves it again. Only when it is infeasible is the L1 slack LP solved (interior point with
-  crossover, so the solution is a vertex):
-  ``min sum(s+ + s-)`` with ``A x + s+ - s- = b``; its optimum over the total weight is
-  ``unbalanced``.
+  1e-9 of the disk's weight; else HiGHS's simplex solves it again. Only when it is infeasible
+  is the L1 slack LP ``min sum(s+ + s-)`` with ``A x + s+ - s- = b`` solved; its optimum over
+  the total weight is ``unbalanced``. With rotation "locked" by the interior point with
+  crossover (a vertex). With rotation "free" through its dual, a collapse mechanism (each
+  disk's virtual velocity, bounded by its weight), by HiGHS's dual simplex: the forces are the
+  dual's multipliers (a vertex), kept only when their cost closes the duality gap, else the
+  interior point decides. Measured on ``pack(N, "S", theta=0.4, seed=1)`` (bench/
+  lp_alternatives.py): free, 1.3 s against 7.7 s at 10^4 and 70 s against 792 s at 10^5; with
+  rotation locked both routes take the same time (6 s at 10^4, 386 s and 389 s at 10^5), and
+  on nearly stable free packings the dual is ~1.7x slower (one is settling's second round).
 - The slack LP's costs are each slack's force over the mean weight (O(1), so that HiGHS's
   absolute dual tolerance is a relative one; with costs over the total weight, ~1/N, the
   optimum came out 5.8e-9 above the oracle's on a 10^3-disk packing).
@@ -227,7 +233,7 @@ def _warm_basis(packing, c, cols, dof, target):
 
 _quiet = []
 _WARM_STRATEGY = [4]  # HiGHS's primal simplex from a warm basis (1: dual)
-_AUTO_DUAL = {"locked": True, "free": True}  # method "auto": the slack LP through its dual
+_AUTO_DUAL = {"locked": False, "free": True}  # method "auto": the slack LP through its dual
 _ROUND_STRATEGY = [4]  # the simplex from a previous check's basis (check(warm=...)): primal
 _WARM_MAX_CHANGED = 0.2  # ... used only when at most this fraction of the contacts changed
 _LAST_INFO = {}
@@ -426,8 +432,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     also roll: a moment equation per disk). loads: None (self-weight) or what
     ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of Fx, Fy, M). theta, C and Gs come
     from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
-    method: HiGHS's "simplex", "ipm" or "auto" (HiGHS's choice for the feasibility LP, interior
-    point with crossover for the slack LP: the fastest measured). feasibility_first=False solves the
+    method: HiGHS's "simplex", "ipm", "dual" (the slack LP through its dual by the dual simplex)
+    or "auto" (the interior point for the feasibility LP; for the slack LP the interior point
+    with crossover with rotation "locked", the dual with rotation "free": the fastest measured,
+    see the module's docstring). feasibility_first=False solves the
     slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
     simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
     supports (measured: it helps with rotation "free", not "locked"). warm: the StabilityResult
