@@ -226,7 +226,8 @@ def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
         return r
 
     monkeypatch.setattr(stability, "check", spy)
-    for seed in (3, 5):
+    # Seeds whose settling has late rounds with few changes (free seed 7: 7 of 8 rounds).
+    for seed in (3, 5) if rotation == "locked" else (3, 7):
         granpack.settle(granpack.pack(250, "S", theta=0.4, seed=seed), rotation=rotation,
                         max_rounds=8)
     assert sum(kw.get("warm") is not None for _, kw, _ in seen) >= 2

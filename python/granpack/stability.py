@@ -22,8 +22,10 @@ bench/results/stability.md for the alternatives measured):
   dual's multipliers (a vertex), kept only when their cost closes the duality gap, else the
   interior point decides. Measured on ``pack(N, "S", theta=0.4, seed=1)`` (bench/
   lp_alternatives.py): free, 1.3 s against 7.7 s at 10^4 and 70 s against 792 s at 10^5; with
-  rotation locked both routes take the same time (6 s at 10^4, 386 s and 389 s at 10^5), and
-  on nearly stable free packings the dual is ~1.7x slower (one is settling's second round).
+  rotation locked both routes take the same time (6 s at 10^4, 386 s and 389 s at 10^5). On
+  nearly stable free packings the dual is ~1.7x slower and on stable ones ~8x (262 s against
+  32 s at 10^4), so it is not used in settling's rounds (``warm``) or without the feasibility
+  LP.
 - The slack LP's costs are each slack's force over the mean weight (O(1), so that HiGHS's
   absolute dual tolerance is a relative one; with costs over the total weight, ~1/N, the
   optimum came out 5.8e-9 above the oracle's on a 10^3-disk packing).
@@ -434,8 +436,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
     method: HiGHS's "simplex", "ipm", "dual" (the slack LP through its dual by the dual simplex)
     or "auto" (the interior point for the feasibility LP; for the slack LP the interior point
-    with crossover with rotation "locked", the dual with rotation "free": the fastest measured,
-    see the module's docstring). feasibility_first=False solves the
+    with crossover with rotation "locked"; with rotation "free" the dual when the feasibility LP
+    ran and failed and no ``warm`` is given, else the interior point: the fastest measured, see
+    the module's docstring). feasibility_first=False solves the
     slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
     simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
     supports (measured: it helps with rotation "free", not "locked"). warm: the StabilityResult
@@ -533,7 +536,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
         out, y, status = {}, None, None
-        if start is None and (method == "dual" or (method == "auto" and _AUTO_DUAL[rotation])):
+        # The dual route by default only for a standalone check whose feasibility LP failed:
+        # on nearly stable packings (settling's rounds) it is slower, on stable ones far slower.
+        auto_dual = method == "auto" and _AUTO_DUAL[rotation] and warm is None and feasibility_first
+        if start is None and (method == "dual" or auto_dual):
             dual_out = {}
             status, parts = _slack_by_dual(As, b, up_s, row_w / wbar, time_limit, dual_out)
             timings["slack_dual"] = time.perf_counter() - t2
@@ -549,9 +555,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         if status not in ("Optimal", "Time limit reached") and start is not None:
             # The warm simplex failed to decide: the default interior point decides instead.
             timings["slack_warm_failed"] = time.perf_counter() - t2
-            slack_method = "ipm" if method == "auto" else method
+            slack_method = "ipm" if method in ("auto", "dual") else method
             status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, out=out)
-        if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and method == "auto":
+        if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and \
+                method in ("auto", "dual"):
             # The interior point can stall ("Unknown") where the simplex does not: retry with it.
             timings["slack_ipm_failed"] = time.perf_counter() - t2
             status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "simplex", out=out)
