@@ -91,7 +91,7 @@ def rows(p, rotation):
             return
         out.append((name, obj, status, t if t else time.perf_counter() - t0))
 
-    add("HiGHS interior point (IPX) + crossover: check's default",
+    add("HiGHS interior point (IPX) + crossover (check's default, locked)",
         lambda: run_highs(S, b2, lo2, up2, cost, solver="ipm"))
     add("HiGHS HiPO (direct-factorisation interior point)",
         lambda: run_highs(S, b2, lo2, up2, cost, solver="hipo"))
