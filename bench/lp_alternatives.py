@@ -120,8 +120,8 @@ def rows(p, rotation):
 
     add("dual LP (mechanism), HiGHS IPX", lambda: dual("ipm"))
     add("dual LP (mechanism), HiGHS dual simplex", lambda: dual("simplex"))
-    add("dual LP (mechanism), HiGHS dual simplex, feasibility tolerances 1e-10 (as check's "
-        "default route)", lambda: dual("simplex", primal_feasibility_tolerance=1e-10,
+    add("dual LP (mechanism), HiGHS dual simplex, tolerances 1e-10 (check's default, free)",
+        lambda: dual("simplex", primal_feasibility_tolerance=1e-10,
                                        dual_feasibility_tolerance=1e-10))
 
     # HiGHS's crossover called from the interior point's own (non-vertex) solution, then its
