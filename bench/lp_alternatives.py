@@ -205,7 +205,7 @@ def main():
           f"{args.theta}` ({stamp}, {platform.machine()}): the slack LP of "
           f"`pack({args.n}, \"S\", theta={args.theta}, seed=1)`, {S.shape[0]} rows, "
           f"{S.shape[1]} columns, {S.nnz} nonzeros.\n")
-    print("| method | optimum (unbalanced) | minus the default's | status | time (s) |")
+    print("| method | optimum (unbalanced) | minus IPX's | status | time (s) |")
     print("|---|---|---|---|---|")
     for name, obj, status, t in out:
         o = "" if obj is None else f"{obj:.9f}"
