@@ -143,3 +143,15 @@ def wait_for_rows(rows, k, timeout=120.0):
     deadline = time.time() + timeout
     while time.time() < deadline and not (rows.exists() and len(rows.read_text().splitlines()) >= k):
         time.sleep(0.2)
+
+
+def sigint_default():
+    """Popen keywords for a child that Ctrl-C reaches as a terminal's would. A job started in the
+    background by a non-interactive shell (nohup, `&`, some CI runners) inherits SIGINT ignored,
+    and Python then never installs its KeyboardInterrupt handler; the child resets it."""
+    import signal
+    import sys
+
+    if sys.platform == "win32":
+        return {}
+    return {"preexec_fn": lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)}

@@ -19,6 +19,7 @@ from granpack import _core, frame, loads, oracle
 from granpack.packing import Packing
 
 from frame_helpers import assert_same, hand_packing
+from helpers import sigint_default
 
 G, NU, P = 1e6, 0.3, 0.01
 
@@ -433,7 +434,7 @@ def test_ctrl_c_stops_a_long_solve():
         print("finished", flush=True)
     """)
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, **sigint_default())
     assert proc.stdout.readline().strip() == "ready"
     time.sleep(3.0)  # well into the solve of 300 cases x 11 steps (~15 s uninterrupted)
     t0 = time.perf_counter()

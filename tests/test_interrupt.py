@@ -12,6 +12,7 @@ import textwrap
 import time
 
 import pytest
+from helpers import sigint_default
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a subprocess is POSIX")
 
@@ -41,7 +42,7 @@ CHILD = textwrap.dedent("""
 def interrupt(n, call, after=1.0, limit=4.0):
     code = CHILD.format(n=n, call=call)
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, **sigint_default())
     try:
         line = proc.stdout.readline()
         assert line.strip() == "started", (line, proc.stderr.read())

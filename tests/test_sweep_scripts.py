@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from helpers import BIG_SWEEP, wait_for_rows
+from helpers import BIG_SWEEP, sigint_default, wait_for_rows
 
 SPEC = ('{"name": "s", "base": {"pack": {"n": 60, "gradation": "S", "r_max": 0.04}, "measure": {}}, '
         '"axes": {"pack.theta": [0.0, 0.4]}, "seeds": 2}')
@@ -43,7 +43,8 @@ def test_ctrl_c_to_the_process_group_prints_one_line(tmp_path):
     spec.write_text(BIG_SWEEP)
     out = tmp_path / "out"
     child = subprocess.Popen([sys.executable, "-m", "granpack", "sweep", str(spec), "--out", str(out),
-                              "--workers", "2"], start_new_session=True, stderr=subprocess.PIPE, text=True)
+                              "--workers", "2"], start_new_session=True, stderr=subprocess.PIPE, text=True,
+                             **sigint_default())
     wait_for_rows(out / "rows.jsonl", 10)
     os.killpg(child.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
     _, err = child.communicate(timeout=60)
