@@ -227,8 +227,7 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
             current.theta, current.cohesion, current.gs, current.walls, order, frictionless,
             slide=slide)
         current = Packing(centers, current.radii, stop, supports, current.params, current.draws)
-        res = stability.check(current, rotation=rotation, time_limit=time_limit, warm=res,
-                              feasibility_first=False)  # measured faster (bench_stability)
+        res = stability.check(current, rotation=rotation, time_limit=time_limit, warm=res)
         rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0))
         if progress is not None:
             progress(k, dict(zip(("round", "released", "unbalanced", "stable", "time"), rows[-1])))

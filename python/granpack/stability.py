@@ -30,8 +30,10 @@ bench/results/stability.md for the alternatives measured):
   absolute dual tolerance is a relative one; with costs over the total weight, ~1/N, the
   optimum came out 5.8e-9 above the oracle's on a 10^3-disk packing).
 - ``warm=`` (settling passes the previous round's result): the slack LP by HiGHS's primal
-  simplex from the previous optimal basis, mapped by contact (i, j), when at most 20 % of the
-  contacts are new or moved; else the interior point (faster when much changed, measured).
+  simplex from the previous optimal basis, mapped by contact (i, j), without the feasibility
+  LP, when at most 20 % of the contacts are new or moved; else as without ``warm`` (the
+  interior point is faster when much changed, measured; and the feasibility LP first: the
+  slack LP alone took 416 s against 54 s on a stable, settled 10^4-disk free packing).
 - The unstable disks are those whose equations carry slack (> 1e-9 of the disk's weight) in
   the optimal vertex HiGHS returns. The optimum is unique, that set is not: it is the one
   HiGHS's simplex finds, a deterministic function of the packing (and of ``warm``).
@@ -445,8 +447,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     of an earlier check of a packing of the same disks (same rotation; e.g. the previous round
     of settling): the slack LP is solved by HiGHS's primal simplex from that result's optimal
     basis, mapped onto this LP (contact columns by their (i, j) pair, slack columns and rows by
-    disk; new contacts start at 0), which HiGHS completes and repairs, when at most 20 % of the
-    contacts are new or have moved (else as without warm: the interior point is faster then);
+    disk; new contacts start at 0), which HiGHS completes and repairs, without the feasibility
+    LP, when at most 20 % of the contacts are new or have moved (else as without warm: the
+    interior point is faster then);
     ignored when that result has no basis (it was stable). The answer means the same (the same
     optimum); the unstable set is the vertex the simplex reaches. Raises StabilityError when
     HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
@@ -490,7 +493,17 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     timings = {"assemble": t1 - t0}
 
     x = None
-    if feasibility_first:
+    # A warm start that applies goes straight to the slack LP (its simplex from the previous
+    # basis decides stable ones too, fast); without one the feasibility LP runs first: on a
+    # stable 10^4 packing (settled, rotation free) the slack LP alone took 416 s (its interior
+    # point failed after 63 s, then the simplex), the feasibility LP 54 s.
+    start = None
+    if warm is not None and warm._basis is not None and warm._basis["types"] == len(cols):
+        mapped, changed = _mapped_basis(warm._basis, packing.n, c, len(cols))
+        if changed <= _WARM_MAX_CHANGED:  # else the interior point is faster (measured)
+            start = mapped
+            timings["warm_mapped"] = time.perf_counter() - t1
+    if feasibility_first and start is None:
         zero = np.zeros(A.shape[1])
         status = None
         if method in ("auto", "dual"):
@@ -526,12 +539,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         cost = np.concatenate([np.zeros(A.shape[1]), row_w / wbar, row_w / wbar])
         # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
         slack_method = "ipm" if method in ("auto", "dual") else method
-        basic = start = None
-        if warm is not None and warm._basis is not None and warm._basis["types"] == len(cols):
-            mapped, changed = _mapped_basis(warm._basis, packing.n, c, len(cols))
-            if changed <= _WARM_MAX_CHANGED:  # else the interior point is faster (measured)
-                start, slack_method = mapped, "simplex"
-                timings["warm_mapped"] = time.perf_counter() - t2
+        basic = None
+        if start is not None:
+            slack_method = "simplex"
         if start is None and warm_start and slack_method != "ipm":
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
