@@ -61,7 +61,7 @@ def test_settled_random_scenes_stand_by_the_oracle():
             st, unb = oracle.check(q, rot)
             assert st == rec.converged == rec.final.stable, (kw, rot, rec, unb)
             assert abs(unb - rec.unbalanced[-1]) <= 1e-9
-            assert rec.stop_reason in ("stable", "stalled", "max_rounds")
+            assert rec.stop_reason in ("stable", "stalled", "cycle", "max_rounds")
             assert (rec.stop_reason == "stable") == rec.converged
             done["converged"] += rec.converged
             done["moved"] += not np.array_equal(q.centers, p.centers)
@@ -349,3 +349,115 @@ def test_released_floor_disks_go_first_outer_ends_first():
     # the one that stays, then -x left-most first, +x right-most first, then the rest lowest first
     assert order.tolist() == [2, 1, 3, 0, 4, 6, 5]
     assert slide.tolist() == [0, -1, -1, 1, 1, 0, 0]
+
+
+def _refall(p, order, frictionless=None, **kw):
+    order = np.asarray(order, np.int64)
+    fr = np.ones(order.size, np.uint8) if frictionless is None else np.asarray(frictionless, np.uint8)
+    return granpack._core.refall(p.centers, p.radii, p.stop_code, p.supports, p.width, p.theta,
+                                 p.cohesion, p.gs, p.walls, order, fr, **kw)
+
+
+def test_a_pivoting_disk_leaves_its_cradle_over_the_support_on_that_side():
+    """The cradled disk turns about its support on the pivot side to just past the top of it,
+    then rolls down the far side to the floor; without a pivot it stays in its cradle."""
+    p = _cradle(0.0, 0.0)  # floor disks at 0.45 and 0.55 touching, the third on top of both
+    r = 0.05
+    for s, x, b in ((1, 0.55 + 2 * r, 1), (-1, 0.45 - 2 * r, 0)):
+        cen, stop, sup = _refall(p, [2], pivot=[s])
+        assert np.allclose(cen[2], [x, r], rtol=0, atol=1e-12), (s, cen[2])
+        assert sup[2].tolist() == [b, granpack.FLOOR]  # on the floor against the one it passed
+        assert np.array_equal(cen[:2], p.centers[:2])
+    for piv in ([0], None):
+        cen, _, sup = _refall(p, [2], pivot=piv)
+        assert np.array_equal(cen, p.centers) and sup[2].tolist() == [0, 1]
+
+
+def test_a_pivot_is_blocked_by_a_wall_and_by_a_disk_in_the_way():
+    r = 0.05
+    p = _cradle(0.0, 0.0)
+    # the right support against the right wall: past its top is outside the box
+    c = p.centers.copy()
+    c[:, 0] += 0.95 - c[1, 0]
+    walled = granpack.Packing(c, p.radii, p.stop_code, p.supports, p.params, p.draws)
+    cen, _, _ = _refall(walled, [2], pivot=[1])
+    assert np.allclose(cen, walled.centers, rtol=0, atol=1e-12)  # back in its cradle
+    # a held disk touching the cradled one on the right, level with it
+    q = _cradle(0.0, 0.0, extra=[])
+    c = np.vstack([q.centers, [q.centers[2, 0] + 2 * r, q.centers[2, 1]]])
+    sup = np.vstack([q.supports, [1, granpack.NO_SUPPORT]])
+    blocked = granpack.Packing(c, np.full(4, r), np.r_[q.stop_code, 2].astype(np.int8), sup, q.params)
+    cen, _, _ = _refall(blocked, [2], pivot=[1])
+    assert np.allclose(cen, blocked.centers, rtol=0, atol=1e-12)
+    cen, _, _ = _refall(blocked, [2], pivot=[-1])  # the other way is free: it touches, moves away
+    assert np.allclose(cen[2], [0.45 - 2 * r, r], rtol=0, atol=1e-12)
+
+
+def test_pivot_blocking_matches_a_brute_force_arc_oracle():
+    """A third disk placed at random beside a cradle blocks the turn iff it overlaps some point
+    of the densely sampled arc (trials within 1e-6 of grazing it are skipped)."""
+    rng = np.random.default_rng(5)
+    base = _cradle(0.01, 0.0)
+    A, B, C = base.centers[:3]
+    r = 0.05
+    counts = {"blocked": 0, "free": 0}
+    for _ in range(300):
+        rf = float(rng.uniform(0.01, 0.08))
+        s = int(rng.choice([-1, 1]))
+        piv = B if s > 0 else A
+        phi0 = math.atan2(C[1] - piv[1], C[0] - piv[0])
+        a, w = rng.uniform(*sorted((phi0, math.pi / 2))), rng.uniform(0, 2 * math.pi)  # near the arc
+        f = piv + 2 * r * np.array([math.cos(a), math.sin(a)]) + \
+            (r + rf + rng.uniform(-0.03, 0.03)) * np.array([math.cos(w), math.sin(w)])
+        if min(np.hypot(*(f - z)) - r - rf for z in (A, B, C)) < 1e-9 or f[1] < rf:
+            continue
+        phi = np.linspace(phi0, math.pi / 2 - s * 1e-3, 20001)
+        arc = piv + 2 * r * np.c_[np.cos(phi), np.sin(phi)]
+        gap = float((np.hypot(*(arc - f).T) - r - rf).min())
+        if abs(gap) < 1e-6:
+            continue
+        c = np.vstack([base.centers, f])
+        p = granpack.Packing(c, np.r_[base.radii, rf], np.r_[base.stop_code, 0].astype(np.int8),
+                             np.vstack([base.supports, [granpack.FLOOR, granpack.NO_SUPPORT]]),
+                             base.params)
+        cen, _, _ = _refall(p, [2], pivot=[s])
+        moved = not np.allclose(cen[2], C, rtol=0, atol=1e-12)
+        assert moved == (gap > 0), (f, rf, s, gap, cen[2])
+        counts["free" if moved else "blocked"] += 1
+    assert counts["blocked"] > 30 and counts["free"] > 30, counts
+
+
+def test_refall_pivot_bad_input():
+    p = _cradle(0.02, 0.0)
+    args = (p.centers, p.radii, p.stop_code, p.supports, 1.0, 0.0, 0.0, 1.0, True,
+            np.array([2], np.int64), np.ones(1, np.uint8))
+    for bad, what in (([1, 0], "pivot must be a 1-D array of the same length"),
+                      ([2], r"pivot\[0\] = 2"), ([257], r"pivot\[0\] = 257"), ([0.5], "pivot must hold integers")):
+        with pytest.raises(ValueError, match=what):
+            granpack._core.refall(*args, pivot=np.array(bad))
+
+
+def _pushed_cradle(theta):
+    """A big disk between the left wall and a cradled disk pushes it to the right (rotation
+    either way); the cradle's right support is held by a floor disk against the right wall."""
+    r, rd = 0.05, 0.16
+    cc = (0.35, r + math.sqrt(3) * r)
+    dx = cc[0] - rd
+    c = np.array([(0.3, r), (0.4, r), cc, (rd, cc[1] + math.sqrt((r + rd) ** 2 - dx * dx)), (0.5, r)])
+    sup = np.array([[granpack.FLOOR, granpack.NO_SUPPORT]] * 2 + [[0, 1], [2, granpack.LEFT_WALL],
+                                                                    [granpack.FLOOR, granpack.NO_SUPPORT]])
+    return granpack.Packing(c, np.array([r, r, r, rd, r]), np.array([0, 0, 3, 2, 0], np.int8), sup,
+                            dict(width=0.55, theta=theta, cohesion=0.0, gs=1.0, walls=True, n=5))
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_a_cradled_disk_pushed_sideways_leaves_its_cradle_on_the_push_side(rotation):
+    p = _pushed_cradle(0.2)
+    res = stability.check(p, rotation=rotation)
+    assert 2 in res.unstable and res.imbalance[2, 0] > 0  # pushed to +x
+    q, rec = settle(p, rotation=rotation)
+    assert rec.converged and rec.rounds == 1 and oracle.check(q, rotation)[0]
+    r = 0.05
+    assert np.allclose(q.centers[2], [0.45, r + math.sqrt(3) * r], rtol=0, atol=1e-12)
+    assert q.supports[2].tolist() == [1, 4] and q.stop[2] == "cradled"
+    assert_settled_geometry(q)

@@ -9,7 +9,8 @@ namespace granpack {
 
 RefallResult refall(const DepositionParams& params, const PackingArrays& packing,
                     const int64_t* order, size_t k, const uint8_t* frictionless,
-                    const std::function<bool(size_t)>& progress, const int8_t* slide) {
+                    const std::function<bool(size_t)>& progress, const int8_t* slide,
+                    const int8_t* pivot) {
   const size_t n = packing.size();
   if (packing.centres.size() != 2 * n || packing.stop.size() != n || packing.supports.size() != 2 * n)
     throw std::invalid_argument("packing arrays have inconsistent lengths");
@@ -22,6 +23,9 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     released[id] = 1;
     if (slide && (slide[q] < -1 || slide[q] > 1))
       throw std::invalid_argument("slide[" + std::to_string(q) + "] = " + std::to_string(slide[q]) +
+                                  " must be -1, 0 or +1");
+    if (pivot && (pivot[q] < -1 || pivot[q] > 1))
+      throw std::invalid_argument("pivot[" + std::to_string(q) + "] = " + std::to_string(pivot[q]) +
                                   " must be -1, 0 or +1");
   }
   RefallResult out;
@@ -103,6 +107,58 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     if (params.walls && best == run) return wall;  // exactly against it
     return best > 0.0 ? x + s * best : x;
   };
+  // Disk id pivots over its disk support on side s (see settle.hpp): returns whether it did
+  // (its centre c is then the end of the turn). The turn is the arc of radius R = r_id + r_b
+  // about b's centre from where id is to kPivotPast past b's top; a held disk d blocks it if
+  // the arc comes within r_id + r_d of d's centre (one it touches where it starts, e.g. its
+  // other support, blocks only if the turn goes towards it or ends inside it).
+  auto pivot_over = [&](int64_t id, int s) {
+    int64_t b = -1;
+    int found = 0;
+    for (int t = 0; t < 2; ++t) {
+      const int64_t cand = out.supports[2 * id + t];
+      // (one straight below counts: from the top, the fall would leave it there)
+      if (cand >= 0 && s * (c[2 * cand] - c[2 * id]) > -1e-9 * (r[id] + r[cand])) b = cand, ++found;
+    }
+    // None on that side, two (no cradle to leave), or one not held where it is.
+    if (found != 1 || (released[b] && !placed[b])) return false;
+    const double bx = c[2 * b], by = c[2 * b + 1], R = r[id] + r[b];
+    const double ux = c[2 * id] - bx, uy = c[2 * id + 1] - by;
+    if (!(uy > 0.0) || std::fabs(std::hypot(ux, uy) - R) > touch_tolerance(R, scale)) return false;
+    const double half_pi = 2.0 * std::atan(1.0);
+    const double phi0 = std::atan2(uy, ux), phi1 = half_pi - s * kPivotPast;
+    const double lo = std::min(phi0, phi1), hi = std::max(phi0, phi1), two_pi = 4.0 * half_pi;
+    // A wall blocks it too (x moves monotonically along the arc, so only its end can cross one).
+    const double x_end = bx + R * std::cos(phi1);
+    bool blocked = params.walls && (x_end < r[id] || x_end > params.width - r[id]);
+    const double span = R + r[id] + r_big;
+    held.visit_box(bx - span, bx + span, by - span, by + span, [&](int32_t d) {
+      if (blocked || d == id || d == b) return;
+      const double dx = c[2 * d] - bx, dy = c[2 * d + 1] - by, dist = std::hypot(dx, dy);
+      const double rho = r[id] + r[d];
+      // On the arc, |P(phi) - d|^2 < rho^2  <=>  cos(phi - psi) > kappa.
+      const double kappa = (R * R + dist * dist - rho * rho) / (2.0 * R * dist);
+      if (!(kappa < 1.0)) return;
+      const double psi = std::atan2(dy, dx);
+      const double gap0 = std::hypot(c[2 * id] - c[2 * d], c[2 * id + 1] - c[2 * d + 1]) - rho;
+      if (gap0 <= touch_tolerance(rho, scale)) {
+        // Touching where the turn starts: it blocks if the turn goes towards it (the distance,
+        // falling with cos(phi - psi), falls at the start) or ends nearer than rho.
+        const double away = s > 0 ? -std::sin(phi0 - psi) : std::sin(phi0 - psi);
+        if (away <= 0.0 || std::cos(phi1 - psi) > kappa) blocked = true;
+        return;
+      }
+      double w = psi;  // psi brought into [lo - pi, lo + pi)
+      while (w < lo - 0.5 * two_pi) w += two_pi;
+      while (w >= lo + 0.5 * two_pi) w -= two_pi;
+      const double best = (w >= lo && w <= hi) ? 1.0 : std::max(std::cos(lo - w), std::cos(hi - w));
+      if (best > kappa) blocked = true;
+    });
+    if (blocked) return false;
+    c[2 * id] = x_end;
+    c[2 * id + 1] = by + R * std::sin(phi1);
+    return true;
+  };
   dep.reserve(n);
   // The engine numbers disks in the order it holds them: the fixed ones first, by index.
   std::vector<int64_t> original;
@@ -130,6 +186,8 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     if (slide && slide[q] != 0 && y == c[2 * id + 1] && on_floor(id)) {
       c[2 * id] = slide_to(id, slide[q]);
       y = r[id];
+    } else if (pivot && pivot[q] != 0 && y == c[2 * id + 1] && pivot_over(id, pivot[q])) {
+      y = c[2 * id + 1];
     }
     placed[id] = 1;
     const Placement p = dep.drop(r[id], c[2 * id], y);

@@ -4,7 +4,9 @@ Each round: ``stability.check``; release the unstable disks and, transitively, e
 recorded supports include a released disk; re-place the released disks, each falling from where
 it is by the rule of SPEC section 3 with every other disk fixed (in the C++ engine). The rule of
 section 3 never moves a disk along the floor, so a floor disk pushed sideways would come back
-where it was; here it first slides. Our choices where the SPEC is silent:
+where it was; here it first slides. Nor does it lift a disk out of a cradle, so a disk inside a
+pile pushed sideways would come back too; here it first pivots over its support on the side it
+is pushed to. Our choices where the SPEC is silent:
 
 - A disk the check found unstable is re-placed with a frictionless one-contact test (theta = 0,
   C = 0): the check has just shown that it cannot hold where it is under the load it carries, and
@@ -20,6 +22,20 @@ where it was; here it first slides. Our choices where the SPEC is silent:
   that side holds it where it is. Without walls nothing ends the floor: it slides at most one
   diameter per round (the next check pushes it on if it must), so a heap's toes creep out
   instead of shooting off.
+- Disks inside a pile pivot: a released disk off the floor that the check found unstable, with
+  a horizontal drive (as for floor disks), and one disk support on that side or straight below
+  it (held where it is) turns about that support's centre, in contact, to just past its top
+  (``kPivotPast`` = 1e-3 rad) and falls from there, down the far side; a held disk in the way
+  of the turn or a wall beyond its end blocks it (then it falls from where it is, as before).
+  A pivot that leaves the disk higher than it was is undone (the round's re-fall is run again
+  without it): the load of its own weight cannot raise it unless others go down, which a
+  re-fall with every other disk fixed does not model (in a frictionless box such pivots
+  loosened the packing and never settled it). Why pivot: a load that
+  its two supports cannot balance points outside the cone of their normals, past the normal
+  of the support on the drive side; the disk then loses its other contact and turns about
+  that one, and (for a load of fixed direction) the load does positive work all the way to
+  the top, since the tangent of the turn only comes nearer to the load's direction. The
+  section 3 fall from where it sits would put it straight back into the cradle.
 - Order: released floor disks first (nothing released lies below them): those that do not
   slide, then those sliding to -x left-most first, then those sliding to +x right-most first
   (a row pushed apart opens from its outer ends: each disk slides up to the one moved before
@@ -29,15 +45,21 @@ where it was; here it first slides. Our choices where the SPEC is silent:
   then the re-placed ones in placement order), not by their index in the packing.
 - A disk found unstable again at the same place (its re-fall brought it back: a cradle, the
   floor) also releases its supports, one level deeper each time it is found stuck, with the
-  frictionless test: the failure lies below it. A floor support released so whose own drive is
+  frictionless test: the failure lies below it. The same unstable set at the same places as
+  in an earlier round is a cycle (the rounds between would repeat forever): each of those
+  disks goes one level deeper than it went then; exact centres are compared (a re-fall from
+  the same state is deterministic). A disk that moved starts again from level 0 (a toe that
+  creeps out every other round is not stuck). A floor support released so whose own drive is
   0 (the check may put the imbalance on the disk above, e.g. a wide cradle) is wedged away
   from the disk that released it. A floor disk so released or stuck, with a drive, also
   releases the row of floor disks it touches on that side, each driven the same way (the check
   may put the imbalance on the first of a row, not on the one free to move).
 - Settling stops when the packing is stable, after ``max_rounds`` rounds, or when a disk stays
   stuck through more than _MAX_DEPTH levels (``stop_reason`` "stable", "max_rounds",
-  "stalled"; e.g. disks inside a pile pushed sideways: SPEC 3 puts them back, and only floor
-  disks slide).
+  "stalled"; "cycle" when that disk got there through a repeated state).
+  On an open floor at theta 0 no stable state exists short of a monolayer (every disk resting
+  on two others is pushed apart, and nothing ends the floor): such heaps end "max_rounds",
+  "stalled" or "cycle" by design, and their toes creep outwards one diameter per round.
 """
 from __future__ import annotations
 
@@ -50,14 +72,19 @@ from . import _core, _validate, stability
 from .packing import FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
-_DRIVE_TOL = 1e-9  # a horizontal drive below this fraction of a disk's weight does not slide it
+_PIVOT = True
+_DRIVE_TOL = 1e-9
+_RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of its radius  # a horizontal drive below this fraction of a disk's weight does not slide it
 
 
 @dataclass(frozen=True, repr=False)
 class SettleRecord:
     """One row per round (round 0 is the packing as given): disks released in that round,
     ``unbalanced`` and ``stable`` of the packing after it, and the run time so far (s).
-    ``final`` is the check of the returned packing."""
+    ``final`` is the check of the returned packing. ``stop_reason``: "stable", "max_rounds",
+    "stalled" (a disk stuck at the same place through more than six support levels) or
+    "cycle" (the same, reached through a repeated state: the same unstable disks at the same
+    places as in an earlier round)."""
 
     round: np.ndarray
     released: np.ndarray
@@ -182,14 +209,26 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
     current, reason = packing, "stable"
     before = np.full_like(packing.centers, np.nan)
     depth = np.zeros(packing.n, np.int64)
+    cycled = np.zeros(packing.n, bool)  # unstable in a repeated state
+    seen: dict = {}  # (unstable set, their centres) -> their depths then
     for k in range(1, max_rounds + 1):
         if res.stable:
             break
         # A disk found unstable again without having moved releases its supports too, one
-        # level deeper each time: the failure lies below it.
-        same = res.unstable[np.all(current.centers[res.unstable] == before[res.unstable], axis=1)]
-        depth[same] += 1
-        depth[np.setdiff1d(res.unstable, same)] = 0
+        # level deeper each time: the failure lies below it. The same unstable set at the same
+        # places as in an earlier round is a cycle (the rounds between would repeat forever):
+        # each of them goes one level deeper than it went then.
+        # A disk that moved starts again from 0 (unstable or not: a toe that creeps out every
+        # other round is not stuck).
+        unst = res.unstable
+        depth[~np.all(current.centers == before, axis=1)] = 0
+        same = np.all(current.centers[unst] == before[unst], axis=1)
+        depth[unst] = np.where(same, depth[unst] + 1, 0)
+        key = (unst.tobytes(), current.centers[unst].tobytes())
+        if key in seen and not same.all():  # (all unmoved: plainly stuck)
+            depth[unst] = np.maximum(depth[unst], seen[key] + 1)
+            cycled[unst] = True
+        seen[key] = depth[unst].copy()
         seeds, frontier = res.unstable, res.unstable
         # A support released so is wedged away from the disk that released it (the check may
         # leave the imbalance on the stuck disk, e.g. a wide cradle: then its own drive is 0).
@@ -203,8 +242,9 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
             np.add.at(wedge, parent, np.sign(x[parent] - x[child]))
             frontier = np.unique(parent)
             seeds = np.union1d(seeds, frontier)
-        if depth[res.unstable].max(initial=0) > _MAX_DEPTH:
-            reason = "stalled"
+        over = depth[unst] > _MAX_DEPTH
+        if over.any():
+            reason = "cycle" if cycled[unst[over]].any() else "stalled"
             break
         # Where a floor disk slides: its own drive, else its wedge.
         floor = np.zeros(current.n, bool)
@@ -221,11 +261,22 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
         order, slide = _order(current, released, floor, direction)
         frictionless = np.ones(order.size, np.uint8) if rotation == "free" else \
             np.isin(order, seeds).astype(np.uint8)
+        # An unstable disk off the floor driven sideways pivots over its support on that side,
+        # unless it would end higher than it was (then the round is re-run without its pivot).
+        turn = np.where(~floor[order] & np.isin(order, unst), drive[order], 0).astype(np.int8)
+        if not _PIVOT:
+            turn[:] = 0
         before = current.centers
-        centers, stop, supports = _core.refall(
-            current.centers, current.radii, current.stop_code, current.supports, current.width,
-            current.theta, current.cohesion, current.gs, current.walls, order, frictionless,
-            slide=slide)
+        y0 = current.centers[order, 1]
+        while True:
+            centers, stop, supports = _core.refall(
+                current.centers, current.radii, current.stop_code, current.supports, current.width,
+                current.theta, current.cohesion, current.gs, current.walls, order, frictionless,
+                slide=slide, pivot=turn)
+            up = (turn != 0) & (centers[order, 1] > y0 + _RISE_TOL * current.radii[order])
+            if not up.any():
+                break
+            turn[up] = 0
         current = Packing(centers, current.radii, stop, supports, current.params, current.draws)
         res = stability.check(current, rotation=rotation, time_limit=time_limit)
         rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0))

@@ -24,11 +24,20 @@ struct RefallResult {
 // disk, a released floor disk not yet re-placed, or a wall; without walls, at most kOpenSlide
 // of its diameters. A disk that already touches one on that side does not move. Then it falls
 // from there (onto the floor).
+// pivot (optional, -1, 0 or +1 per q): a disk resting on a disk support on that side of x or
+// straight below it (held where it is, touching it) and not lifted first pivots over it: it turns about that support's
+// centre, in contact, up to kPivotPast past the top of it, unless a held disk lies in the way
+// (then it stays); then it falls from there (rolling down the far side). A disk that slides does
+// not pivot.
 // progress(q) is called every few thousand disks; returning false stops early.
 RefallResult refall(const DepositionParams& params, const PackingArrays& packing,
                     const int64_t* order, size_t k, const uint8_t* frictionless,
                     const std::function<bool(size_t)>& progress = {},
-                    const int8_t* slide = nullptr);
+                    const int8_t* slide = nullptr, const int8_t* pivot = nullptr);
+
+// A pivoting disk ends this angle (radians, about its support's centre) past the top of the
+// support: far enough that the fall rolls it down the far side, small against any contact angle.
+constexpr double kPivotPast = 1e-3;
 
 // Nothing else ends a slide on an open floor: a disk moves at most this many of its diameters
 // per re-placement (the next check pushes it again if it must go on), not out of sight.
