@@ -395,13 +395,14 @@ def test_a_pivot_is_blocked_by_a_wall_and_by_a_disk_in_the_way():
 
 def test_pivot_blocking_matches_a_brute_force_arc_oracle():
     """A third disk placed at random beside a cradle blocks the turn iff it overlaps some point
-    of the densely sampled arc (trials within 1e-6 of grazing it are skipped)."""
+    of the densely sampled arc after its start (trials within 1e-6 of grazing it are skipped);
+    a third of them touch the turning disk where it starts (they block iff it turns into them)."""
     rng = np.random.default_rng(5)
     base = _cradle(0.01, 0.0)
     A, B, C = base.centers[:3]
     r = 0.05
-    counts = {"blocked": 0, "free": 0}
-    for _ in range(300):
+    counts = {"blocked": 0, "free": 0, "touching": 0}
+    for _ in range(450):
         rf = float(rng.uniform(0.01, 0.08))
         s = int(rng.choice([-1, 1]))
         piv = B if s > 0 else A
@@ -409,12 +410,16 @@ def test_pivot_blocking_matches_a_brute_force_arc_oracle():
         a, w = rng.uniform(*sorted((phi0, math.pi / 2))), rng.uniform(0, 2 * math.pi)  # near the arc
         f = piv + 2 * r * np.array([math.cos(a), math.sin(a)]) + \
             (r + rf + rng.uniform(-0.03, 0.03)) * np.array([math.cos(w), math.sin(w)])
-        if min(np.hypot(*(f - z)) - r - rf for z in (A, B, C)) < 1e-9 or f[1] < rf:
+        touching = rng.random() < 1 / 3
+        if touching:
+            f = C + (r + rf) * np.array([math.cos(w), math.sin(w)])
+        if min(np.hypot(*(f - z)) - r - rf for z in (A, B) + (() if touching else (C,))) < 1e-9 \
+                or f[1] < rf:
             continue
-        phi = np.linspace(phi0, math.pi / 2 - s * 1e-3, 20001)
+        phi = np.linspace(phi0, math.pi / 2 - s * 1e-3, 20001)[1:]
         arc = piv + 2 * r * np.c_[np.cos(phi), np.sin(phi)]
         gap = float((np.hypot(*(arc - f).T) - r - rf).min())
-        if abs(gap) < 1e-6:
+        if abs(gap) < (1e-9 if touching else 1e-6):
             continue
         c = np.vstack([base.centers, f])
         p = granpack.Packing(c, np.r_[base.radii, rf], np.r_[base.stop_code, 0].astype(np.int8),
@@ -424,7 +429,8 @@ def test_pivot_blocking_matches_a_brute_force_arc_oracle():
         moved = not np.allclose(cen[2], C, rtol=0, atol=1e-12)
         assert moved == (gap > 0), (f, rf, s, gap, cen[2])
         counts["free" if moved else "blocked"] += 1
-    assert counts["blocked"] > 30 and counts["free"] > 30, counts
+        counts["touching"] += touching
+    assert counts["blocked"] > 30 and counts["free"] > 30 and counts["touching"] > 30, counts
 
 
 def test_refall_pivot_bad_input():
@@ -460,4 +466,27 @@ def test_a_cradled_disk_pushed_sideways_leaves_its_cradle_on_the_push_side(rotat
     r = 0.05
     assert np.allclose(q.centers[2], [0.45, r + math.sqrt(3) * r], rtol=0, atol=1e-12)
     assert q.supports[2].tolist() == [1, 4] and q.stop[2] == "cradled"
+    assert_settled_geometry(q)
+
+
+def test_a_disk_perched_on_top_pivots_off_on_the_drive_side():
+    r = 0.05
+    c = np.array([(0.5, r), (0.5, 3 * r)])
+    p = granpack.Packing(c, np.full(2, r), np.array([0, 2], np.int8),
+                         np.array([[granpack.FLOOR, granpack.NO_SUPPORT], [0, granpack.NO_SUPPORT]]),
+                         dict(width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=True, n=2))
+    for s in (1, -1):
+        cen, _, sup = _refall(p, [1], pivot=[s])
+        assert np.allclose(cen[1], [0.5 + s * 2 * r, r], rtol=0, atol=1e-12), (s, cen[1])
+    cen, _, _ = _refall(p, [1], pivot=[0])
+    assert np.array_equal(cen, c)  # on top: the fall alone leaves it there
+
+
+def test_a_cycling_pile_is_cut_short():
+    """This box pile (rotation free) repeats a state: without detecting it, settling ran all 200
+    rounds at unbalanced 0.0034 (measured); the repeated state escalates and then ends 'cycle'."""
+    p = granpack.pack(150, "S", r_max=0.05, theta=0.2, drop_window=(0.45, 0.55), seed=2)
+    q, rec = settle(p, rotation="free", max_rounds=40)
+    assert rec.stop_reason == "cycle" and not rec.converged and rec.rounds <= 20, rec
+    assert not oracle.check(q, "free")[0]
     assert_settled_geometry(q)
