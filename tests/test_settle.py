@@ -490,3 +490,36 @@ def test_a_cycling_pile_is_cut_short():
     assert rec.stop_reason == "cycle" and not rec.converged and rec.rounds <= 20, rec
     assert not oracle.check(q, "free")[0]
     assert_settled_geometry(q)
+
+
+def test_stuck_depth_counts_rounds_without_moving_and_repeated_states():
+    from granpack.settle import _stuck_depth
+
+    n = 4
+    c = np.zeros((n, 2))
+    depth, seen, cycled = np.zeros(n, np.int64), {}, np.zeros(n, bool)
+    _stuck_depth(depth, np.array([0, 1]), c, np.full((n, 2), np.nan), seen, cycled)
+    assert depth.tolist() == [0, 0, 0, 0]  # first seen: not stuck
+    _stuck_depth(depth, np.array([0, 1]), c, c.copy(), seen, cycled)
+    _stuck_depth(depth, np.array([0, 1]), c, c.copy(), seen, cycled)
+    assert depth.tolist() == [2, 2, 0, 0] and not cycled.any()
+    # disk 1 moves while it is not unstable, then is unstable at its new place: from 0 again
+    c1 = c.copy()
+    c1[1] = (1.0, 0.0)
+    _stuck_depth(depth, np.array([0]), c1, c, seen, cycled)
+    assert depth.tolist() == [3, 0, 0, 0]
+    _stuck_depth(depth, np.array([0, 1]), c1, c1.copy(), seen, cycled)
+    assert depth.tolist() == [4, 1, 0, 0]
+    # a state that comes back (disks 2 and 3 moved away and back): one deeper than then
+    c2 = c1.copy()
+    c2[2:] = (5.0, 5.0)
+    _stuck_depth(depth, np.array([2, 3]), c2, c1, seen, cycled)
+    assert depth[2:].tolist() == [0, 0]
+    c3 = c1.copy()
+    c3[2:] = (6.0, 6.0)
+    _stuck_depth(depth, np.array([2, 3]), c3, c2, seen, cycled)
+    _stuck_depth(depth, np.array([2, 3]), c2, c3, seen, cycled)
+    assert depth[2:].tolist() == [1, 1] and cycled.tolist() == [False, False, True, True]
+    _stuck_depth(depth, np.array([2, 3]), c3, c2, seen, cycled)
+    _stuck_depth(depth, np.array([2, 3]), c2, c3, seen, cycled)
+    assert depth[2:].tolist() == [2, 2]

@@ -104,9 +104,11 @@ def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
            + ", ".join(f"{angles[(t, 'locked')]:.0f}°" for t in SETTLE_THETAS)
            + ", against " + ", ".join(f"{unsettled.get(t, math.nan):.0f}°" for t in SETTLE_THETAS)
            + " unsettled. Heaps rarely end stable: their floor disks slide outwards (one "
-           "diameter per round on an open floor), but disks inside a heap pushed sideways are "
-           "put back where they were by the rule of SPEC section 3 ('stalled'), and toes still "
-           "creeping out run out of rounds ('max_rounds'); the angles are those of the packing "
+           "diameter per round on an open floor) and disks inside a heap pushed sideways pivot "
+           "over their support on that side, but toes still creeping out run out of rounds "
+           "('max_rounds'), and a disk stuck through six support levels stops it ('stalled', "
+           "or 'cycle' when it got there through a repeated state); at theta 0 on an open floor "
+           "no stable state exists short of a monolayer. The angles are those of the packing "
            "where settling stopped.", ""]
     return md
 

@@ -187,6 +187,24 @@ def _order(current: Packing, released: np.ndarray, floor: np.ndarray, direction:
     return order, np.where(floor[order], direction[order], 0).astype(np.int8)
 
 
+def _stuck_depth(depth: np.ndarray, unstable: np.ndarray, centers: np.ndarray,
+                 before: np.ndarray, seen: dict, cycled: np.ndarray) -> None:
+    """Updates in place how many support levels each disk releases below it (``depth``).
+    A disk found unstable again without having moved goes one level deeper each time: the
+    failure lies below it. A disk that moved starts again from 0 (unstable or not: a toe that
+    creeps out every other round is not stuck). The same unstable set at the same places as in
+    an earlier round (``seen``) is a cycle, the rounds between would repeat forever: each of
+    them goes one level deeper than it went then (and is marked in ``cycled``)."""
+    depth[~np.all(centers == before, axis=1)] = 0
+    same = np.all(centers[unstable] == before[unstable], axis=1)
+    depth[unstable] = np.where(same, depth[unstable] + 1, 0)
+    key = (unstable.tobytes(), centers[unstable].tobytes())
+    if key in seen and not same.all():  # (all unmoved: plainly stuck)
+        depth[unstable] = np.maximum(depth[unstable], seen[key] + 1)
+        cycled[unstable] = True
+    seen[key] = depth[unstable].copy()
+
+
 def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100, progress=None,
            time_limit: float = 3600.0):
     """Settle a packing (SPEC 7.2); returns ``(Packing, SettleRecord)``.
@@ -214,21 +232,8 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
     for k in range(1, max_rounds + 1):
         if res.stable:
             break
-        # A disk found unstable again without having moved releases its supports too, one
-        # level deeper each time: the failure lies below it. The same unstable set at the same
-        # places as in an earlier round is a cycle (the rounds between would repeat forever):
-        # each of them goes one level deeper than it went then.
-        # A disk that moved starts again from 0 (unstable or not: a toe that creeps out every
-        # other round is not stuck).
         unst = res.unstable
-        depth[~np.all(current.centers == before, axis=1)] = 0
-        same = np.all(current.centers[unst] == before[unst], axis=1)
-        depth[unst] = np.where(same, depth[unst] + 1, 0)
-        key = (unst.tobytes(), current.centers[unst].tobytes())
-        if key in seen and not same.all():  # (all unmoved: plainly stuck)
-            depth[unst] = np.maximum(depth[unst], seen[key] + 1)
-            cycled[unst] = True
-        seen[key] = depth[unst].copy()
+        _stuck_depth(depth, unst, current.centers, before, seen, cycled)
         seeds, frontier = res.unstable, res.unstable
         # A support released so is wedged away from the disk that released it (the check may
         # leave the imbalance on the stuck disk, e.g. a wide cradle: then its own drive is 0).
