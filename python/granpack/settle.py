@@ -72,7 +72,6 @@ from . import _core, _validate, stability
 from .packing import FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
-_PIVOT = True
 _DRIVE_TOL = 1e-9
 _RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of its radius  # a horizontal drive below this fraction of a disk's weight does not slide it
 
@@ -269,8 +268,6 @@ def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100,
         # An unstable disk off the floor driven sideways pivots over its support on that side,
         # unless it would end higher than it was (then the round is re-run without its pivot).
         turn = np.where(~floor[order] & np.isin(order, unst), drive[order], 0).astype(np.int8)
-        if not _PIVOT:
-            turn[:] = 0
         before = current.centers
         y0 = current.centers[order, 1]
         while True:
