@@ -12,7 +12,9 @@ rounds (released disks, unbalanced against run time).
         # settle with each round's check cold (as before warm starts), warm with the feasibility
         # LP, and as settle runs it (warm=previous round, no feasibility LP), alternating
 
-Packings: pack(N, "S", theta=0.4, seed=1). Writes bench/results/stability.md.
+Packings: pack(N, "S", theta=0.4, seed=1). Writes bench/results/stability-run.md (--out):
+bench/results/stability.md holds dated tables from its runs beside hand-written measurements,
+so a new run does not overwrite it.
 """
 from __future__ import annotations
 
@@ -150,7 +152,7 @@ def main(argv=None):
     ap.add_argument("--rotations", nargs="*", default=["locked"])
     ap.add_argument("--n", type=int, nargs="*", default=[1000, 3000, 10000])
     ap.add_argument("--settle", type=int, nargs="*", default=[1000, 3000])
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "stability.md"))
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "stability-run.md"))
     args = ap.parse_args(argv)
     if args.highs_log:
         return highs_log(int(args.highs_log[0]), args.highs_log[1])
