@@ -72,8 +72,8 @@ from . import _core, _validate, stability
 from .packing import FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
-_DRIVE_TOL = 1e-9
-_RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of its radius  # a horizontal drive below this fraction of a disk's weight does not slide it
+_DRIVE_TOL = 1e-9  # a horizontal drive below this fraction of a disk's weight does not slide it
+_RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of its radius
 
 
 @dataclass(frozen=True, repr=False)

@@ -20,8 +20,8 @@ bench/results/stability.md for the alternatives measured):
   crossover (a vertex). With rotation "free" through its dual, a collapse mechanism (each
   disk's virtual velocity, bounded by its weight), by HiGHS's dual simplex: the forces are the
   dual's multipliers (a vertex), kept only when their cost closes the duality gap, else the
-  interior point decides. Measured on ``pack(N, "S", theta=0.4, seed=1)`` (bench/
-  lp_alternatives.py): free, 1.3 s against 7.7 s at 10^4 and 70 s against 792 s at 10^5; with
+  interior point decides. Measured on ``pack(N, "S", theta=0.4, seed=1)`` (bench/results/
+  stability-lp.md): free, 1.3-2.3 s against 7.7-8.7 s at 10^4 and 70 s against 792 s at 10^5; with
   rotation locked both routes take the same time (6 s at 10^4, 386 s and 389 s at 10^5). On
   nearly stable free packings the dual is ~1.7x slower and on stable ones ~8x (262 s against
   32 s at 10^4), so it is not used in settling's rounds (``warm``) or without the feasibility
@@ -387,9 +387,9 @@ def _primal_basis(dual_out, upper):
     completes and repairs if degenerate."""
     lower, basic, at_upper = 0, 1, 2
     rows_d, cols_d = dual_out["row"], dual_out["col"]
-    ncol, nrow = rows_d.size, cols_d.size - np.isfinite(upper).sum()
-    col = np.where(rows_d == basic, lower, basic).astype(np.int8)
     bounded = np.flatnonzero(np.isfinite(upper))
+    nrow = cols_d.size - bounded.size
+    col = np.where(rows_d == basic, lower, basic).astype(np.int8)
     col[bounded[cols_d[nrow:] == basic]] = at_upper
     y = cols_d[:nrow]
     plus = np.where(y == at_upper, basic, lower).astype(np.int8)
@@ -538,10 +538,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         # dual tolerance is relative: with costs ~1/N the optimum was 5.8e-9 off at 10^3 disks)
         cost = np.concatenate([np.zeros(A.shape[1]), row_w / wbar, row_w / wbar])
         # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
-        slack_method = "ipm" if method in ("auto", "dual") else method
+        cold_method = "ipm" if method in ("auto", "dual") else method
+        slack_method = "simplex" if start is not None else cold_method
         basic = None
-        if start is not None:
-            slack_method = "simplex"
         if start is None and warm_start and slack_method != "ipm":
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
@@ -565,7 +564,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         if status not in ("Optimal", "Time limit reached") and start is not None:
             # The warm simplex failed to decide: the default interior point decides instead.
             timings["slack_warm_failed"] = time.perf_counter() - t2
-            slack_method = "ipm" if method in ("auto", "dual") else method
+            slack_method = cold_method
             status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, out=out)
         if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and \
                 method in ("auto", "dual"):
@@ -606,7 +605,8 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     stable = unstable.size == 0
     timings["total"] = time.perf_counter() - t0
     return StabilityResult(stable=bool(stable), unbalanced=unbalanced, unstable=unstable,
-                           slack=per_disk, imbalance=imbalance, i=c.i, j=c.j, normal=c.normal, N=N, T=T, margin=margin,
+                           slack=per_disk, imbalance=imbalance, i=c.i, j=c.j, normal=c.normal,
+                           N=N, T=T, margin=margin,
                            rotation=rotation, status="feasible" if stable else "infeasible",
                            residual=float(np.abs(resid).sum() / total), total_weight=total,
                            timings=timings, _basis=basis)
