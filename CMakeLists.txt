@@ -39,6 +39,8 @@ add_library(granpack_core STATIC
   cpp/src/deposition.cpp
   cpp/src/contacts.cpp
   cpp/src/settle.cpp
+  cpp/src/dynamics.cpp
+  cpp/src/certify.cpp
   cpp/src/frame.cpp)
 target_include_directories(granpack_core PUBLIC cpp/include)
 target_link_libraries(granpack_core PUBLIC Eigen3::Eigen)
@@ -59,7 +61,9 @@ pybind11_add_module(_core MODULE
   cpp/bindings/bind_deposition.cpp
   cpp/bindings/bind_contacts.cpp
   cpp/bindings/bind_frame.cpp
-  cpp/bindings/bind_settle.cpp)
+  cpp/bindings/bind_settle.cpp
+  cpp/bindings/bind_dynamics.cpp
+  cpp/bindings/bind_certify.cpp)
 target_link_libraries(_core PRIVATE granpack_core)
 install(TARGETS _core DESTINATION granpack)
 if(GRANPACK_METIS)

@@ -7,6 +7,8 @@ void bind_deposition(py::module_& m);
 void bind_contacts(py::module_& m);
 void bind_frame(py::module_& m);
 void bind_settle(py::module_& m);
+void bind_dynamics(py::module_& m);
+void bind_certify(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "granpack's compiled core (private: use the granpack package)";
@@ -14,4 +16,6 @@ PYBIND11_MODULE(_core, m) {
   bind_contacts(m);
   bind_frame(m);
   bind_settle(m);
+  bind_dynamics(m);
+  bind_certify(m);
 }

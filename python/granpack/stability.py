@@ -87,6 +87,8 @@ class StabilityResult:
     residual: float
     total_weight: float
     timings: dict = field(default_factory=dict)
+    # For a stable verdict, the independent check of its forces (certificate.Verification).
+    certificate: object = field(default=None, compare=False)
     # The slack LP's optimal basis, keyed by contact, for check(..., warm=this result); None
     # when no slack LP was solved. Private: not part of summary() or the comparison.
     _basis: object = field(default=None, compare=False)
@@ -117,6 +119,42 @@ def _weights_and_loads(packing, loads):
         return L.nodal(packing, loads)
     except ValueError as e:
         raise ValueError(f"loads: {e}") from None
+
+
+def _load_scale(f, radii, dof):
+    """Each disk's load scale: the norm of its applied load (Fx, Fy[, M / r]); for a disk with
+    no load of its own, the mean over the loaded ones."""
+    g = f[:, :dof].copy()
+    if dof == 3:
+        g[:, 2] /= radii
+    s = np.sqrt((g * g).sum(axis=1))
+    mean = float(s[s > 0].mean()) if np.any(s > 0) else 0.0
+    if mean == 0.0:
+        raise ValueError("loads: every disk's load is zero; there is nothing to check")
+    return np.where(s > 0, s, mean)
+
+
+def _certified(packing, c, f, rotation, N, T, scale):
+    """The forces of a stable verdict, checked by certificate.verify; if they fail (the LP's
+    tolerances are loose at extreme theta or loads), first corrected onto exact equilibrium
+    inside their cones (``_core.project_forces``), then checked again. Raises StabilityError
+    when they still fail: the LP said stable but its forces do not prove it."""
+    from . import _core, certificate
+
+    v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
+    if v.ok:
+        return N, T, v
+    N2, T2, _, _ = _core.project_forces(
+        packing.radii, scale, np.ascontiguousarray(f), rotation == "free",
+        float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
+        np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, 20,
+        0.1 * certificate.TOLERANCE)
+    v2 = certificate.verify(packing, c.i, c.j, N2, T2, rotation=rotation, loads=f)
+    if v2.ok:
+        return N2, T2, v2
+    raise StabilityError(f"the LP found the packing stable, but its forces fail the independent "
+                         f"check ({v.reason}; corrected: {v2.reason}): the packing is not known "
+                         "to be stable")
 
 
 def _refuse_overlaps(packing, c) -> None:
@@ -476,11 +514,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     _refuse_overlaps(packing, c)
     A, lower, upper, cols = assemble(packing, c, rotation)
     n, m, dof = packing.n, len(c), A.shape[0] // packing.n
-    weight = packing.gs * np.pi * packing.radii**2
+    weight = _load_scale(f, packing.radii, dof)
     total = float(weight.sum())
-    wbar = total / n  # forces in units of the mean weight ...
-    row_w = np.repeat(weight, dof)  # ... and each disk's rows over its own weight, so that
-    # HiGHS's tolerances are the same fraction of every disk's weight, small or large
+    wbar = total / n  # forces in units of the mean load ...
+    row_w = np.repeat(weight, dof)  # ... and each disk's rows over its own load, so that
+    # HiGHS's tolerances are the same fraction of every disk's load, small or large, and of
+    # the loads actually applied (self-weight scaled by 1e-12 scales them too)
     import scipy.sparse as sp
 
     As = (sp.diags(wbar / row_w) @ A).tocsc()
@@ -603,10 +642,14 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     unbalanced = float(slack.sum() / total)
     unstable = np.flatnonzero(per_disk > _SLACK_TOL * weight)
     stable = unstable.size == 0
+    cert = None
+    if stable:
+        N, T, cert = _certified(packing, c, f, rotation, N, T, weight)
+        margin = N * mu + packing.cohesion - np.abs(T)
     timings["total"] = time.perf_counter() - t0
     return StabilityResult(stable=bool(stable), unbalanced=unbalanced, unstable=unstable,
                            slack=per_disk, imbalance=imbalance, i=c.i, j=c.j, normal=c.normal,
                            N=N, T=T, margin=margin,
                            rotation=rotation, status="feasible" if stable else "infeasible",
                            residual=float(np.abs(resid).sum() / total), total_weight=total,
-                           timings=timings, _basis=basis)
+                           timings=timings, certificate=cert, _basis=basis)

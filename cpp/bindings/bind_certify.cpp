@@ -1,0 +1,72 @@
+// Thin binding of the certificate's two solves (granpack/certify.hpp), GIL released.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "arrays.hpp"
+#include "granpack/certify.hpp"
+
+namespace py = pybind11;
+using namespace granpack_bind;
+
+namespace {
+
+py::tuple place_on_supports(const In<double>& centres, const In<double>& radii, double width,
+                            bool walls, const In<int64_t>& ci, const In<int64_t>& cj,
+                            const In<double>& N, double max_move) {
+  const auto n = static_cast<size_t>(radii.size());
+  if (static_cast<size_t>(centres.size()) != 2 * n) throw std::invalid_argument("centres must be (N, 2)");
+  if (ci.size() != cj.size() || ci.size() != N.size())
+    throw std::invalid_argument("ci, cj and N must have the same length");
+  std::vector<double> c = to_vector(centres);
+  granpack::PlaceReport rep;
+  {
+    py::gil_scoped_release release;
+    rep = granpack::place_on_supports(c.data(), radii.data(), n, width, walls, ci.data(), cj.data(),
+                                      N.data(), static_cast<size_t>(ci.size()), max_move);
+  }
+  py::dict report;
+  report["touching"] = rep.touching;
+  report["fallback"] = rep.fallback;
+  report["failed"] = rep.failed;
+  report["max_move"] = rep.max_move;
+  return py::make_tuple(adopt(std::move(c), {static_cast<py::ssize_t>(n), 2}), report);
+}
+
+py::tuple project_forces(const In<double>& radii, const In<double>& weight, const In<double>& loads,
+                         bool rotation_free, double mu, double cohesion, const In<int64_t>& ci,
+                         const In<int64_t>& cj, const In<double>& nx, const In<double>& ny,
+                         const In<double>& N0, const In<double>& T0, int max_iter, double tol) {
+  const auto n = static_cast<size_t>(radii.size());
+  const auto m = static_cast<size_t>(ci.size());
+  if (static_cast<size_t>(weight.size()) != n || static_cast<size_t>(loads.size()) != 3 * n)
+    throw std::invalid_argument("weight must be (N,) and loads (N, 3)");
+  if (static_cast<size_t>(cj.size()) != m || static_cast<size_t>(nx.size()) != m ||
+      static_cast<size_t>(ny.size()) != m || static_cast<size_t>(N0.size()) != m ||
+      static_cast<size_t>(T0.size()) != m)
+    throw std::invalid_argument("contact arrays must have the same length");
+  std::vector<double> N = to_vector(N0), T = to_vector(T0);
+  granpack::ProjectReport rep;
+  {
+    py::gil_scoped_release release;
+    rep = granpack::project_forces(radii.data(), weight.data(), n, loads.data(), rotation_free, mu,
+                                   cohesion, ci.data(), cj.data(), nx.data(), ny.data(), m,
+                                   N.data(), T.data(), max_iter, tol);
+  }
+  return py::make_tuple(to_numpy(N), to_numpy(T), rep.worst, rep.iterations);
+}
+
+}  // namespace
+
+void bind_certify(py::module_& m) {
+  m.def("place_on_supports", &place_on_supports, py::arg("centres"), py::arg("radii"),
+        py::arg("width"), py::arg("walls"), py::arg("ci"), py::arg("cj"), py::arg("N"),
+        py::arg("max_move") = 0.05,
+        "Put every disk exactly on its load-bearing supports, lowest first: returns (centres, "
+        "report).");
+  m.def("project_forces", &project_forces, py::arg("radii"), py::arg("weight"), py::arg("loads"),
+        py::arg("rotation_free"), py::arg("mu"), py::arg("cohesion"), py::arg("ci"), py::arg("cj"),
+        py::arg("nx"), py::arg("ny"), py::arg("N"), py::arg("T"), py::arg("max_iter") = 8,
+        py::arg("tol") = 1e-12,
+        "Correct contact forces onto equilibrium inside their cones: returns (N, T, worst "
+        "residual over weight, iterations).");
+}
