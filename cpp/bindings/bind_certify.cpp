@@ -32,6 +32,23 @@ py::tuple place_on_supports(const In<double>& centres, const In<double>& radii, 
   return py::make_tuple(adopt(std::move(c), {static_cast<py::ssize_t>(n), 2}), report);
 }
 
+py::tuple close_gaps(const In<double>& centres, const In<double>& radii, double width,
+                     const In<int64_t>& ci, const In<int64_t>& cj, int max_iter,
+                     double damping) {
+  const auto n = static_cast<size_t>(radii.size());
+  if (static_cast<size_t>(centres.size()) != 2 * n) throw std::invalid_argument("centres must be (N, 2)");
+  if (ci.size() != cj.size()) throw std::invalid_argument("ci and cj must have the same length");
+  std::vector<double> c = to_vector(centres);
+  granpack::CloseReport rep;
+  {
+    py::gil_scoped_release release;
+    rep = granpack::close_gaps(c.data(), radii.data(), n, width, ci.data(), cj.data(),
+                               static_cast<size_t>(ci.size()), max_iter, damping);
+  }
+  return py::make_tuple(adopt(std::move(c), {static_cast<py::ssize_t>(n), 2}), rep.worst_gap,
+                        rep.iterations);
+}
+
 py::tuple project_forces(const In<double>& radii, const In<double>& weight, const In<double>& loads,
                          bool rotation_free, double mu, double cohesion, const In<int64_t>& ci,
                          const In<int64_t>& cj, const In<double>& nx, const In<double>& ny,
@@ -63,6 +80,10 @@ void bind_certify(py::module_& m) {
         py::arg("max_move") = 0.05,
         "Put every disk exactly on its load-bearing supports, lowest first: returns (centres, "
         "report).");
+  m.def("close_gaps", &close_gaps, py::arg("centres"), py::arg("radii"), py::arg("width"),
+        py::arg("ci"), py::arg("cj"), py::arg("max_iter") = 8, py::arg("damping") = 1e-10,
+        "Close the listed contacts' gaps with the least motion: returns (centres, worst gap, "
+        "iterations).");
   m.def("project_forces", &project_forces, py::arg("radii"), py::arg("weight"), py::arg("loads"),
         py::arg("rotation_free"), py::arg("mu"), py::arg("cohesion"), py::arg("ci"), py::arg("cj"),
         py::arg("nx"), py::arg("ny"), py::arg("N"), py::arg("T"), py::arg("max_iter") = 8,

@@ -13,11 +13,12 @@ namespace {
 
 granpack::DynamicsParams params_of(double width, double theta, double cohesion, double gs,
                                    bool walls, bool rotation_free, double dt, int max_sweeps,
-                                   double sweep_tol, double skin) {
+                                   double sweep_tol, double skin, double relax = 0.2,
+                                   bool quench = false) {
   granpack::DynamicsParams p;
   p.width = width, p.theta = theta, p.cohesion = cohesion, p.gs = gs, p.walls = walls;
   p.rotation_free = rotation_free, p.dt = dt, p.max_sweeps = max_sweeps;
-  p.sweep_tol = sweep_tol, p.skin = skin;
+  p.sweep_tol = sweep_tol, p.skin = skin, p.overlap_relax = relax, p.quench = quench;
   return p;
 }
 
@@ -27,7 +28,7 @@ py::tuple run_dynamics(const In<double>& centres, const In<double>& vel, const I
                        const In<double>& pt, double width, double theta, double cohesion,
                        double gs, bool walls, bool rotation_free, double dt, int max_sweeps,
                        double sweep_tol, double skin, int64_t max_steps, double rest_speed,
-                       const py::object& progress) {
+                       const py::object& progress, double relax, bool quench) {
   const auto n = static_cast<size_t>(radii.size());
   if (static_cast<size_t>(centres.size()) != 2 * n || static_cast<size_t>(vel.size()) != 3 * n)
     throw std::invalid_argument("centres must be (N, 2) and velocities (N, 3) for N radii");
@@ -36,7 +37,7 @@ py::tuple run_dynamics(const In<double>& centres, const In<double>& vel, const I
   st.vel = to_vector(vel);
   st.ci = to_vector(ci), st.cj = to_vector(cj), st.pn = to_vector(pn), st.pt = to_vector(pt);
   const auto p = params_of(width, theta, cohesion, gs, walls, rotation_free, dt, max_sweeps,
-                           sweep_tol, skin);
+                           sweep_tol, skin, relax, quench);
   ProgressHook hook(progress);
   granpack::DynamicsReport rep;
   {
@@ -92,7 +93,7 @@ void bind_dynamics(py::module_& m) {
         py::arg("theta"), py::arg("cohesion"), py::arg("gs"), py::arg("walls"),
         py::arg("rotation_free"), py::arg("dt"), py::arg("max_sweeps"), py::arg("sweep_tol"),
         py::arg("skin"), py::arg("max_steps"), py::arg("rest_speed"),
-        py::arg("progress") = py::none(),
+        py::arg("progress") = py::none(), py::arg("relax") = 0.2, py::arg("quench") = false,
         "Moreau-Jean contact dynamics (granpack/dynamics.hpp): returns (centres, velocities, "
         "ci, cj, pn, pt, report).");
   m.def("static_forces", &static_forces, py::arg("centres"), py::arg("radii"), py::arg("ci"),

@@ -16,6 +16,9 @@ namespace {
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 using Solver = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
 
+// close_gaps: done when every gap is this small (relative), far inside the contact tolerance;
+constexpr double kCloseTol = 1e-14;
+
 // A contact with no force may still take this fraction of its disk's weight per step.
 constexpr double kWeightFloor = 1e-3;
 
@@ -175,13 +178,29 @@ PlaceReport place_on_supports(double* centres, const double* radii, size_t n, do
     return centres[2 * u + 1] < centres[2 * v + 1];
   });
   std::vector<char> placed(n, 0);
+  std::vector<double> shift(2 * n, 0.0);  // how far each placed disk moved
   PlacedGrid grid(centres, radii, n, r_max);
   // Allow this much overlap with what is placed (far inside the contact tolerance).
   constexpr double kSlack = 1e-12;
   std::vector<int64_t> nearby;
   std::vector<Partner> cand;
   for (int64_t i : order) {
-    const double px = centres[2 * i], py = centres[2 * i + 1], ri = radii[i];
+    // Where it was, carried along with the placed disks it leans on (force-weighted): a disk
+    // keeps its place relative to its supports, so small corrections below do not pile up.
+    double px = centres[2 * i], py = centres[2 * i + 1];
+    const double ri = radii[i];
+    {
+      double sx = 0.0, sy = 0.0, sw = 0.0;
+      for (int64_t s = start[i]; s < start[i + 1]; ++s) {
+        const Partner& p = adj[s];
+        if (p.force <= 0.0) continue;
+        if (p.k >= 0 && !placed[p.k]) continue;
+        if (p.k >= 0) sx += p.force * shift[2 * p.k], sy += p.force * shift[2 * p.k + 1];
+        sw += p.force;
+      }
+      if (sw > 0.0) px += sx / sw, py += sy / sw;
+    }
+    const double ox = centres[2 * i], oy = centres[2 * i + 1];
     const double reach_move = max_move * ri;
     nearby.clear();
     grid.near(px, py, reach_move + ri + r_max, [&](int64_t k) { nearby.push_back(k); });
@@ -256,11 +275,86 @@ PlaceReport place_on_supports(double* centres, const double* radii, size_t n, do
       ++rep.failed;  // left where it is (the caller sees the overlap)
       bx = px, by = py;
     }
-    rep.max_move = std::max(rep.max_move, std::hypot(bx - px, by - py) / ri);
+    rep.max_move = std::max(rep.max_move, std::hypot(bx - ox, by - oy) / ri);
+    shift[2 * i] = bx - ox, shift[2 * i + 1] = by - oy;
     rep.touching += touching;
     centres[2 * i] = bx, centres[2 * i + 1] = by;
     placed[i] = 1;
     grid.insert(i, bx, by);
+  }
+  return rep;
+}
+
+CloseReport close_gaps(double* centres, const double* radii, size_t n, double width,
+                       const int64_t* ci, const int64_t* cj, size_t m, int max_iter,
+                       double damping) {
+  check_pairs(ci, cj, m, n);
+  CloseReport rep;
+  if (m == 0) return rep;
+  const int mm = static_cast<int>(m);
+  std::vector<double> g(m), ux(m), uy(m), scale(m);
+  // Rows of J (d gap / d centres): -u on disk i, +u on disk j (u the unit normal i -> j).
+  auto measure = [&]() {
+    double worst = 0.0;
+    for (size_t q = 0; q < m; ++q) {
+      const int64_t i = ci[q], j = cj[q];
+      const double xi = centres[2 * i], yi = centres[2 * i + 1];
+      if (j >= 0) {
+        const double dx = centres[2 * j] - xi, dy = centres[2 * j + 1] - yi, d = std::hypot(dx, dy);
+        ux[q] = d > 0.0 ? dx / d : 0.0, uy[q] = d > 0.0 ? dy / d : 1.0;
+        g[q] = d - radii[i] - radii[j];
+        scale[q] = radii[i] + radii[j];
+      } else {
+        scale[q] = radii[i];
+        if (j == kFloor) ux[q] = 0.0, uy[q] = -1.0, g[q] = yi - radii[i];
+        else if (j == kLeftWall) ux[q] = -1.0, uy[q] = 0.0, g[q] = xi - radii[i];
+        else ux[q] = 1.0, uy[q] = 0.0, g[q] = width - xi - radii[i];
+      }
+      worst = std::max(worst, std::fabs(g[q]) / scale[q]);
+    }
+    return worst;
+  };
+  // Contacts of each disk, for the pattern of J J^T (two contacts couple when they share a disk).
+  std::vector<std::vector<int>> of_disk(n);
+  for (size_t q = 0; q < m; ++q) {
+    of_disk[ci[q]].push_back(static_cast<int>(q));
+    if (cj[q] >= 0) of_disk[cj[q]].push_back(static_cast<int>(q));
+  }
+  Solver solver;
+  bool analysed = false;
+  rep.worst_gap = measure();
+  for (int it = 0; it < max_iter && rep.worst_gap > kCloseTol; ++it) {
+    // Minimum-norm Gauss-Newton step: dx = J^T y, (J J^T + eps D) y = -g.
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(8 * m);
+    auto dot = [&](int p, int q, int64_t disk) {  // J_p . J_q on the shared disk's two columns
+      const double sp = (ci[p] == disk) ? -1.0 : 1.0, sq = (ci[q] == disk) ? -1.0 : 1.0;
+      return sp * sq * (ux[p] * ux[q] + uy[p] * uy[q]);
+    };
+    for (size_t k = 0; k < n; ++k) {
+      const auto& list = of_disk[k];
+      for (size_t u = 0; u < list.size(); ++u)
+        for (size_t v = 0; v <= u; ++v) {
+          const int p = std::max(list[u], list[v]), q = std::min(list[u], list[v]);
+          trip.emplace_back(p, q, dot(p, q, static_cast<int64_t>(k)));
+        }
+    }
+    for (int q = 0; q < mm; ++q) trip.emplace_back(q, q, damping);
+    SpMat H(mm, mm);
+    H.setFromTriplets(trip.begin(), trip.end());
+    if (!analysed) solver.analyzePattern(H), analysed = true;
+    solver.factorize(H);
+    if (solver.info() != Eigen::Success) throw std::runtime_error("close_gaps: factorisation failed");
+    Eigen::VectorXd rhs(mm);
+    for (int q = 0; q < mm; ++q) rhs[q] = -g[q];
+    const Eigen::VectorXd y = solver.solve(rhs);
+    for (size_t q = 0; q < m; ++q) {
+      const int64_t i = ci[q], j = cj[q];
+      centres[2 * i] -= y[q] * ux[q], centres[2 * i + 1] -= y[q] * uy[q];
+      if (j >= 0) centres[2 * j] += y[q] * ux[q], centres[2 * j + 1] += y[q] * uy[q];
+    }
+    rep.worst_gap = measure();
+    rep.iterations = it + 1;
   }
   return rep;
 }
@@ -323,6 +417,7 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
   rep.worst = residual(r);
   Solver solver;
   bool analysed = false;
+  Eigen::Index analysed_nnz = 0;
   // Column of variable kind v (0: a, 1: b, 2: tau) of contact q at disk i (sign +) and j (-
   // for force, + for the moment row), scaled by the rows' weights.
   auto column = [&](size_t q, int v, double* ci_col, double* cj_col) {
@@ -363,7 +458,7 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
         if ((u % 3) >= dof || (u >= 3 && cj[q] < 0)) continue;
         for (int w = 0; w < 6; ++w) {
           if ((w % 3) >= dof || (w >= 3 && cj[q] < 0) || idx[w] > idx[u]) continue;
-          if (local[u][w] != 0.0 || idx[u] == idx[w]) trip.emplace_back(idx[u], idx[w], local[u][w]);
+          trip.emplace_back(idx[u], idx[w], local[u][w]);  // zeros too: one pattern throughout
         }
       }
     }
@@ -371,7 +466,12 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
     for (int k = 0; k < dim; ++k) trip.emplace_back(k, k, delta);
     SpMat K(dim, dim);
     K.setFromTriplets(trip.begin(), trip.end());
-    if (!analysed) solver.analyzePattern(K), analysed = true;
+    // factorize() may only follow an analysis of the same pattern (else undefined behaviour).
+    if (!analysed || K.nonZeros() != analysed_nnz) {
+      solver.analyzePattern(K);
+      analysed = true;
+      analysed_nnz = K.nonZeros();
+    }
     solver.factorize(K);
     if (solver.info() != Eigen::Success) break;
     const Eigen::VectorXd lam = solver.solve(-r);

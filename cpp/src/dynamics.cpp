@@ -16,9 +16,6 @@ namespace granpack {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// An overlap is pushed out at this fraction of its depth per step (a full push would throw
-// disks apart; overlaps come only from the linearised gap of a step, so they are tiny).
-constexpr double kOverlapRelax = 1.0;
 
 // One candidate contact, laid out for the sweep.
 struct Pair {
@@ -232,7 +229,7 @@ DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, s
       } else {
         c.nx = 1.0, c.ny = 0.0, g = params.width - xi - c.ri;
       }
-      c.b = (g >= 0.0 ? g : kOverlapRelax * g) / dt;
+      c.b = (g >= 0.0 ? g : params.overlap_relax * g) / dt;
     }
   };
 
@@ -243,6 +240,7 @@ DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, s
     for (size_t k = 0; k < 2 * n; ++k) moved = std::max(moved, std::fabs(st.centres[k] - built_at[k]));
     if (moved > rebuild_at) rebuild();
     geometry();
+    if (params.quench) std::fill(b.v.begin(), b.v.end(), 0.0);
     for (size_t k = 0; k < n; ++k) b.v[3 * k + 1] -= dt;  // gravity, g = 1
     for (const auto& c : pairs)
       if (c.pn != 0.0 || c.pt != 0.0) apply(c, b, c.pn, c.pt);  // last step's impulses

@@ -277,7 +277,7 @@ def _stages(scene, packing, out, summary, timings, written, stages, record=None)
             elif name == "rigid":
                 from .stability import check
 
-                rot = scene.settle.get("rotation", "locked") if scene.settle else "locked"
+                rot = scene.settle.get("rotation", "free") if scene.settle else "free"
                 fig = plot.rigid_network_figure(packing, record.final if record is not None else
                                                 check(packing, rotation=rot))
             elif name in ("axial", "shear"):

@@ -27,7 +27,7 @@ scene with every key, commented; in short:
     supports = "fixed"          # or "slide"
     model = "frame"             # or "truss"
     [settle]                    # settle the deposit (SPEC 7.2) before measuring; settle.json
-    rotation = "locked"         # or "free"
+    rotation = "free"           # (the default: round disks roll) or "locked" (the paper's blocks)
     max_rounds = 100
     [figures]                   # PNG figures; without this table only packing.png is drawn
     draw = ["packing", "axial", "shear"]   # also "size", "gradation", "rose", "random", "heap",
@@ -192,7 +192,7 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
     if "settle" in data:
         settle = dict(data["settle"])
         _check(settle, _SETTLE, "settle.", source)
-        if settle.get("rotation", "locked") not in ("locked", "free"):
+        if settle.get("rotation", "free") not in ("locked", "free"):
             raise ValueError(f"scene {source}: key 'settle.rotation' must be 'locked' or 'free', "
                              f"got {settle['rotation']!r}")
         if settle.get("max_rounds", 1) < 1:

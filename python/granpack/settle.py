@@ -204,18 +204,23 @@ def _stuck_depth(depth: np.ndarray, unstable: np.ndarray, centers: np.ndarray,
     seen[key] = depth[unstable].copy()
 
 
-def settle(packing: Packing, *, rotation: str = "locked", max_rounds: int = 100, progress=None,
+def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100, progress=None,
            time_limit: float = 3600.0):
     """Settle a packing (SPEC 7.2); returns ``(Packing, SettleRecord)``.
 
+    rotation: "free" (the default: round disks roll, the physical case of SPEC 7.2) or
+    "locked" (the paper's blocks, which slide but never turn).
     The disks keep their indices; stop reasons and supports describe the final positions. The
     final packing is checked by ``stability.check`` (``record.final``), and ``record.converged``
     says whether it is stable. ``progress(round, record_row)`` is called after each round with a
     dict (round, released, unbalanced, stable, time). Ctrl-C interrupts (KeyboardInterrupt).
     """
-    if rotation not in stability.ROTATIONS:
+    if not isinstance(rotation, str) or rotation not in stability.ROTATIONS:
         raise ValueError(f"rotation must be one of {stability.ROTATIONS}, got {rotation!r}")
     max_rounds = _validate.integer("max_rounds", max_rounds, lo=1)
+    time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be callable or None, got {type(progress).__name__}")
     if not isinstance(packing, Packing):
         raise ValueError(f"packing must be a Packing, got {type(packing).__name__}")
     if packing.n == 0:

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _validate
+from .packing import Packing
 
 ROTATIONS = ("locked", "free")
 _OVERLAP_TOL = 1e-9  # relative to r_i + r_j (or r_i against a wall): beyond it, refuse
@@ -497,8 +498,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     need("highspy")
     need("scipy.sparse")
     t0 = time.perf_counter()
-    if rotation not in ROTATIONS:
+    if not isinstance(rotation, str) or rotation not in ROTATIONS:
         raise ValueError(f"rotation must be one of {ROTATIONS}, got {rotation!r}")
+    if not isinstance(packing, Packing):
+        raise ValueError(f"packing must be a Packing (Packing.load reads a file), got "
+                         f"{type(packing).__name__}")
     if method not in ("auto", "simplex", "ipm", "dual"):
         raise ValueError(f"method must be 'auto', 'simplex', 'ipm' or 'dual', got {method!r}")
     time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)

@@ -25,6 +25,21 @@ PlaceReport place_on_supports(double* centres, const double* radii, size_t n, do
                               bool walls, const int64_t* ci, const int64_t* cj, const double* N,
                               size_t m, double max_move);
 
+struct CloseReport {
+  int iterations = 0;
+  double worst_gap = 0.0;  // largest |gap| over (r_i + r_j) (a boundary: r_i) after it
+};
+
+// Moves the centres (2N, in place) as little as possible so that every listed contact (i, j;
+// j < 0: kFloor, kLeftWall, kRightWall) has gap 0: minimum-norm Gauss-Newton steps
+// dx = J^T (J J^T)^-1 (-g), J J^T factorised by Eigen's SimplicialLDLT. Where the listed
+// contacts cannot all close (a closed loop of them that does not fit), the gaps left say so;
+// `damping` (added to the diagonal of J J^T, whose entries are O(1)) keeps such a loop from
+// throwing its disks far.
+CloseReport close_gaps(double* centres, const double* radii, size_t n, double width,
+                       const int64_t* ci, const int64_t* cj, size_t m, int max_iter,
+                       double damping);
+
 struct ProjectReport {
   int iterations = 0;
   double worst = 0.0;  // largest equilibrium residual over the disk's weight after it

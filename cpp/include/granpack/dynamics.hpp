@@ -20,6 +20,9 @@ struct DynamicsParams {
   int max_sweeps = 50;        // Gauss-Seidel sweeps per step at most
   double sweep_tol = 1e-6;    // a step's sweeps end when no impulse changes by more than this
                               // fraction of the lighter disk's weight times dt
+  double overlap_relax = 0.2;  // an overlap is pushed out at this fraction of its depth per
+                               // step (a full push throws disks apart while far from rest)
+  bool quench = false;         // every step starts from rest: a quasi-static descent
   double skin = 0.25;         // candidate pairs: gap <= skin (r_i + r_j) when the list is built
 };
 
