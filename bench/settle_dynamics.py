@@ -94,7 +94,7 @@ def run(n: int, theta: float = 0.4, steps: int = 1500) -> dict:
     t = time.perf_counter()
     si, sj = ci[pn > 0], cj[pn > 0]
     for _ in range(6):
-        cc, worst, _ = _core.close_gaps(c, r, W, si, sj, 10, 1e-10)
+        cc, worst, _, _ = _core.close_gaps(c, r, W, si, sj, 10, 1e-10)
         i2, j2, _, _, g2 = _core.find_contacts(cc, r, W, True, 1e-9)
         over = g2 / np.where(j2 >= 0, r[i2] + r[np.maximum(j2, 0)], r[i2]) < -1e-9
         if not over.any():

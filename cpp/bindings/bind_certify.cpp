@@ -40,13 +40,14 @@ py::tuple close_gaps(const In<double>& centres, const In<double>& radii, double 
   if (ci.size() != cj.size()) throw std::invalid_argument("ci and cj must have the same length");
   std::vector<double> c = to_vector(centres);
   granpack::CloseReport rep;
+  std::vector<double> push(static_cast<size_t>(ci.size()));
   {
     py::gil_scoped_release release;
     rep = granpack::close_gaps(c.data(), radii.data(), n, width, ci.data(), cj.data(),
-                               static_cast<size_t>(ci.size()), max_iter, damping);
+                               static_cast<size_t>(ci.size()), max_iter, damping, push.data());
   }
   return py::make_tuple(adopt(std::move(c), {static_cast<py::ssize_t>(n), 2}), rep.worst_gap,
-                        rep.iterations);
+                        rep.iterations, to_numpy(push));
 }
 
 py::tuple project_forces(const In<double>& radii, const In<double>& weight, const In<double>& loads,
@@ -83,7 +84,7 @@ void bind_certify(py::module_& m) {
   m.def("close_gaps", &close_gaps, py::arg("centres"), py::arg("radii"), py::arg("width"),
         py::arg("ci"), py::arg("cj"), py::arg("max_iter") = 8, py::arg("damping") = 1e-10,
         "Close the listed contacts' gaps with the least motion: returns (centres, worst gap, "
-        "iterations).");
+        "iterations, push per contact).");
   m.def("project_forces", &project_forces, py::arg("radii"), py::arg("weight"), py::arg("loads"),
         py::arg("rotation_free"), py::arg("mu"), py::arg("cohesion"), py::arg("ci"), py::arg("cj"),
         py::arg("nx"), py::arg("ny"), py::arg("N"), py::arg("T"), py::arg("max_iter") = 8,

@@ -287,9 +287,10 @@ PlaceReport place_on_supports(double* centres, const double* radii, size_t n, do
 
 CloseReport close_gaps(double* centres, const double* radii, size_t n, double width,
                        const int64_t* ci, const int64_t* cj, size_t m, int max_iter,
-                       double damping) {
+                       double damping, double* push) {
   check_pairs(ci, cj, m, n);
   CloseReport rep;
+  if (push != nullptr) std::fill(push, push + m, 0.0);
   if (m == 0) return rep;
   const int mm = static_cast<int>(m);
   std::vector<double> g(m), ux(m), uy(m), scale(m);
@@ -348,6 +349,8 @@ CloseReport close_gaps(double* centres, const double* radii, size_t n, double wi
     Eigen::VectorXd rhs(mm);
     for (int q = 0; q < mm; ++q) rhs[q] = -g[q];
     const Eigen::VectorXd y = solver.solve(rhs);
+    if (push != nullptr)
+      for (size_t q = 0; q < m; ++q) push[q] += y[q];
     for (size_t q = 0; q < m; ++q) {
       const int64_t i = ci[q], j = cj[q];
       centres[2 * i] -= y[q] * ux[q], centres[2 * i + 1] -= y[q] * uy[q];

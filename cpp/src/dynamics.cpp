@@ -234,6 +234,7 @@ DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, s
   };
 
   rebuild();
+  int quiet = 0;
   auto last_report = std::chrono::steady_clock::now();
   for (int64_t s = 0; s < max_steps; ++s) {
     double moved = 0.0;
@@ -254,8 +255,10 @@ DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, s
     }
     ++rep.steps;
     rep.vmax = vmax;
-    // Velocities start each step from rest's impulses: keep the impulses, reset nothing else.
-    if (vmax <= rest_speed) {
+    // At rest: two quiet steps in a row (the step of a plastic impact stops a disk dead, but
+    // its impulse is the impact's, not the weight's; the next step's is the weight's).
+    quiet = vmax <= rest_speed ? quiet + 1 : 0;
+    if (quiet >= 2) {
       rep.at_rest = true;
       break;
     }

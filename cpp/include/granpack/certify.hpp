@@ -35,10 +35,11 @@ struct CloseReport {
 // dx = J^T (J J^T)^-1 (-g), J J^T factorised by Eigen's SimplicialLDLT. Where the listed
 // contacts cannot all close (a closed loop of them that does not fit), the gaps left say so;
 // `damping` (added to the diagonal of J J^T, whose entries are O(1)) keeps such a loop from
-// throwing its disks far.
+// throwing its disks far. push (m, may be null) receives each contact's multiplier, the
+// distance it moved its two disks apart in all (negative: it pulled them together).
 CloseReport close_gaps(double* centres, const double* radii, size_t n, double width,
                        const int64_t* ci, const int64_t* cj, size_t m, int max_iter,
-                       double damping);
+                       double damping, double* push);
 
 struct ProjectReport {
   int iterations = 0;

@@ -41,7 +41,7 @@ struct DynamicsReport {
   double kinetic = 0.0;     // kinetic energy after the last step over (total weight * r_mean)
   double imbalance = 0.0;   // sum over disks of |weight + contact forces| (the last step's
                             // impulses over dt) over the total weight: how far from static
-  bool at_rest = false;     // vmax <= rest_speed after a step
+  bool at_rest = false;     // vmax <= rest_speed after two steps in a row
   bool completed = true;    // false: progress() asked to stop
   int64_t sweeps = 0;       // Gauss-Seidel sweeps in this call
   int64_t rebuilds = 0;     // candidate-list rebuilds in this call
@@ -51,8 +51,8 @@ struct DynamicsReport {
 // radius per step, which the gap term of each contact keeps exact to second order.
 constexpr double kStepFraction = 0.2;
 
-// Advances the disks up to max_steps steps (stopping after a step that leaves every disk slower
-// than rest_speed sqrt(g r_i)). progress(steps) is called every few steps; false stops.
+// Advances the disks up to max_steps steps (stopping after two steps in a row that leave every
+// disk slower than rest_speed sqrt(g r_i)). progress(steps) is called every few steps; false stops.
 DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, size_t n,
                             DynamicsState& state, int64_t max_steps, double rest_speed,
                             const std::function<bool(size_t)>& progress = {});
