@@ -1,8 +1,8 @@
 """The contact-dynamics route to settling (issue 15, route c), stage by stage, on
 pack(N, "S", theta, seed=1, r_max=0.5/sqrt(N)*1.6), rotation free:
 
-1. Moreau-Jean steps with projected Gauss-Seidel (_core.run_dynamics) from the deposit to rest:
-   time, steps, speed, imbalance;
+1. Moreau-Jean steps with projected Gauss-Seidel (_core.run_dynamics, 50 or 200 sweeps per
+   step, at most 1500 steps) from the deposit towards rest: time, steps, speed, imbalance;
 2. is that rest stable? The LP of stability.check on the dynamics' own geometry, with contacts
    taken as pairs closer than 1e-4 of the radii (it overlaps up to ~4e-4, so the exact check
    refuses it);
@@ -30,15 +30,15 @@ from granpack import _core, certificate, stability
 from granpack.contacts import Contacts
 
 
-def run(n: int, theta: float = 0.4, steps: int = 1500) -> dict:
+def run(n: int, sweeps: int, theta: float = 0.4, steps: int = 1500) -> dict:
     p = granpack.pack(n, "S", theta=theta, seed=1, r_max=0.5 / np.sqrt(n) * 1.6)
     W, r = p.width, p.radii
     e, z = np.zeros(0, np.int64), np.zeros(0)
     t0 = time.perf_counter()
     c, v, ci, cj, pn, pt, rep = _core.run_dynamics(
-        p.centers, np.zeros((n, 3)), r, e, e, z, z, W, theta, 0.0, p.gs, True, True, 0.0, 50,
+        p.centers, np.zeros((n, 3)), r, e, e, z, z, W, theta, 0.0, p.gs, True, True, 0.0, sweeps,
         1e-6, 0.25, steps, 1e-4)
-    out = {"n": n, "theta": theta, "dynamics_s": time.perf_counter() - t0, "steps": rep["steps"],
+    out = {"n": n, "sweeps": sweeps, "theta": theta, "dynamics_s": time.perf_counter() - t0, "steps": rep["steps"],
            "vmax": rep["vmax"], "imbalance": rep["imbalance"]}
     dt = 0.2 * np.sqrt(r.mean())
     N = pn / dt
@@ -106,18 +106,18 @@ def run(n: int, theta: float = 0.4, steps: int = 1500) -> dict:
 
 def main(argv):
     sizes = [int(a) for a in argv] or [1000]
-    rows = [run(n) for n in sizes]
+    rows = [run(n, sweeps) for n in sizes for sweeps in (50, 200)]
     lines = [f"# The contact-dynamics route to settling, stage by stage",
              "", f"{platform.node()}, {platform.processor() or platform.machine()}, {date.today()}; "
              f"`python bench/settle_dynamics.py {' '.join(argv)}`", "",
-             "| N | dynamics s | steps | v max | imbalance | LP of the rest (1e-4 contacts) | "
+             "| N | sweeps per step | dynamics s | steps | v max | imbalance | LP of the rest (1e-4 contacts) | "
              "its overlap | route | exact s | move median / max (r) | exact LP unbalanced | "
-             "projected forces verified |", "|" + "---|" * 12]
+             "projected forces verified |", "|" + "---|" * 13]
     for o in rows:
         for tag in ("place", "close"):
             x = o[tag]
             unb = x["lp_unbalanced"] if isinstance(x["lp_unbalanced"], str) else f"{x['lp_unbalanced']:.3g}"
-            lines.append(f"| {o['n']} | {o['dynamics_s']:.2f} | {o['steps']} | {o['vmax']:.1e} | "
+            lines.append(f"| {o['n']} | {o['sweeps']} | {o['dynamics_s']:.2f} | {o['steps']} | {o['vmax']:.1e} | "
                          f"{o['imbalance']:.1e} | {o['rest_lp_unbalanced']:.3g} | "
                          f"{o['rest_overlap']:.1e} | {tag} | {x['exact_s']:.3f} | "
                          f"{x['move_median']:.1e} / {x['move_max']:.1e} | {unb} | "

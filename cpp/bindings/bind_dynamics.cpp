@@ -54,37 +54,6 @@ py::tuple run_dynamics(const In<double>& centres, const In<double>& vel, const I
                         to_numpy(st.ci), to_numpy(st.cj), to_numpy(st.pn), to_numpy(st.pt), r);
 }
 
-py::tuple static_forces(const In<double>& centres, const In<double>& radii, const In<int64_t>& ci,
-                        const In<int64_t>& cj, const In<double>& nx, const In<double>& ny,
-                        const py::object& loads, const In<double>& N0, const In<double>& T0,
-                        double width, double theta, double cohesion, double gs, bool walls,
-                        bool rotation_free, int max_sweeps, double tol, const py::object& progress) {
-  const auto n = static_cast<size_t>(radii.size());
-  const auto m = static_cast<size_t>(ci.size());
-  if (static_cast<size_t>(centres.size()) != 2 * n) throw std::invalid_argument("centres must be (N, 2)");
-  if (static_cast<size_t>(cj.size()) != m || static_cast<size_t>(nx.size()) != m ||
-      static_cast<size_t>(ny.size()) != m || static_cast<size_t>(N0.size()) != m ||
-      static_cast<size_t>(T0.size()) != m)
-    throw std::invalid_argument("contact arrays must have the same length");
-  In<double> f;
-  if (!loads.is_none()) {
-    f = In<double>::ensure(loads);
-    if (!f || static_cast<size_t>(f.size()) != 3 * n) throw std::invalid_argument("loads must be (N, 3)");
-  }
-  std::vector<double> N = to_vector(N0), T = to_vector(T0);
-  const auto p = params_of(width, theta, cohesion, gs, walls, rotation_free, 0.0, 1, 0.0, 0.25);
-  ProgressHook hook(progress);
-  int64_t used;
-  {
-    py::gil_scoped_release release;
-    used = granpack::static_forces(p, centres.data(), radii.data(), n, ci.data(), cj.data(),
-                                   nx.data(), ny.data(), m, loads.is_none() ? nullptr : f.data(),
-                                   N.data(), T.data(), max_sweeps, tol, std::ref(hook));
-  }
-  hook.check();
-  return py::make_tuple(to_numpy(N), to_numpy(T), used);
-}
-
 }  // namespace
 
 void bind_dynamics(py::module_& m) {
@@ -96,10 +65,4 @@ void bind_dynamics(py::module_& m) {
         py::arg("progress") = py::none(), py::arg("relax") = 0.2, py::arg("quench") = false,
         "Moreau-Jean contact dynamics (granpack/dynamics.hpp): returns (centres, velocities, "
         "ci, cj, pn, pt, report).");
-  m.def("static_forces", &static_forces, py::arg("centres"), py::arg("radii"), py::arg("ci"),
-        py::arg("cj"), py::arg("nx"), py::arg("ny"), py::arg("loads"), py::arg("N"), py::arg("T"),
-        py::arg("width"), py::arg("theta"), py::arg("cohesion"), py::arg("gs"), py::arg("walls"),
-        py::arg("rotation_free"), py::arg("max_sweeps"), py::arg("tol"),
-        py::arg("progress") = py::none(),
-        "Approximate static contact forces by Gauss-Seidel: returns (N, T, sweeps).");
 }

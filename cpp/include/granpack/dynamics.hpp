@@ -57,13 +57,4 @@ DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, s
                             DynamicsState& state, int64_t max_steps, double rest_speed,
                             const std::function<bool(size_t)>& progress = {});
 
-// The forces that hold a packing where it is, approximately: one step from rest without moving
-// the disks, many sweeps. Contacts as given (i, j, unit normal from i to j); N and T are forces
-// (impulse over dt). Loads (3N: Fx, Fy, M) replace the self-weight when non-null. Returns the
-// sweeps used.
-int64_t static_forces(const DynamicsParams& params, const double* centres, const double* radii,
-                      size_t n, const int64_t* ci, const int64_t* cj, const double* nx,
-                      const double* ny, size_t m, const double* loads, double* N, double* T,
-                      int max_sweeps, double tol, const std::function<bool(size_t)>& progress = {});
-
 }  // namespace granpack
