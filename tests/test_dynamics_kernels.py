@@ -80,8 +80,9 @@ def test_place_on_supports_puts_a_disk_exactly_on_its_two_supports():
 
 
 @pytest.mark.parametrize("rotation", ["locked", "free"])
-def test_project_forces_corrects_noisy_forces_onto_a_verified_network(rotation):
-    p = granpack.pack(120, "S", theta=0.4, seed=4)
+@pytest.mark.parametrize("seed", [4, 5, 6])
+def test_project_forces_corrects_noisy_forces_onto_a_verified_network(rotation, seed):
+    p = granpack.pack(120, "S", theta=0.4, seed=seed)
     q, rec = granpack.settle(p, rotation=rotation)
     assert rec.converged
     res = rec.final

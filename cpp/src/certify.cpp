@@ -421,6 +421,7 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
   Solver solver;
   bool analysed = false;
   Eigen::Index analysed_nnz = 0;
+  std::vector<char> clipped;  // per contact, a and b: clipped at zero by the last step
   // Column of variable kind v (0: a, 1: b, 2: tau) of contact q at disk i (sign +) and j (-
   // for force, + for the moment row), scaled by the rows' weights.
   auto column = [&](size_t q, int v, double* ci_col, double* cj_col) {
@@ -436,11 +437,15 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
     // Affine scaling: each variable changes in proportion to its distance from its bound (and
     // a little from zero, so that a contact the estimate left unloaded can take load).
     std::vector<double> d(3 * m);
+    if (clipped.empty()) clipped.assign(2 * m, 0);
     double dmax = 0.0;
     for (size_t q = 0; q < m; ++q) {
       const double floor = kWeightFloor * weight[ci[q]];
-      d[3 * q] = (a[q] + floor) * (a[q] + floor);
-      d[3 * q + 1] = mu > 0.0 ? (b[q] + floor) * (b[q] + floor) : 0.0;
+      // A variable the last step pushed below zero (clipped there) stays put for one step:
+      // scaled by the floor it would be pushed below again, slowing every step to a crawl.
+      const double fa = clipped[2 * q] ? 0.0 : floor, fb = clipped[2 * q + 1] ? 0.0 : floor;
+      d[3 * q] = (a[q] + fa) * (a[q] + fa);
+      d[3 * q + 1] = mu > 0.0 ? (b[q] + fb) * (b[q] + fb) : 0.0;
       const double room = cohesion - std::fabs(tau[q]);
       d[3 * q + 2] = cohesion > 0.0 ? room * room : 0.0;
       const double wi = weight[ci[q]];
@@ -495,16 +500,22 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
         }
         step[3 * q + v] = d[3 * q + v] * s;
         const double dx = step[3 * q + v];
-        if (v < 2 && x[v] > 0.0 && dx < 0.0) alpha = std::min(alpha, 0.95 * x[v] / -dx);
+        // Only a variable well above its bound shortens the step; one within the floor of it
+        // (a contact the estimate left at the cone's edge, say) is clipped instead, so that a
+        // rounding-size value cannot stop the whole correction.
+        const double floor = kWeightFloor * weight[ci[q]];
+        if (v < 2 && x[v] > floor && dx < 0.0) alpha = std::min(alpha, 0.95 * x[v] / -dx);
         if (v == 2 && dx != 0.0) {
           const double room = cohesion - std::copysign(x[v], dx);
-          if (room > 0.0) alpha = std::min(alpha, 0.95 * room / std::fabs(dx));
+          if (room > floor) alpha = std::min(alpha, 0.95 * room / std::fabs(dx));
         }
       }
     }
     if (alpha >= 0.95) alpha = 1.0;  // the last step lands exactly (clipping what is left)
     std::vector<double> a0 = a, b0 = b, tau0 = tau;
     for (size_t q = 0; q < m; ++q) {
+      clipped[2 * q] = a[q] + alpha * step[3 * q] < 0.0;
+      clipped[2 * q + 1] = b[q] + alpha * step[3 * q + 1] < 0.0;
       a[q] = std::max(a[q] + alpha * step[3 * q], 0.0);
       b[q] = std::max(b[q] + alpha * step[3 * q + 1], 0.0);
       tau[q] = std::clamp(tau[q] + alpha * step[3 * q + 2], -cohesion, cohesion);
