@@ -357,3 +357,22 @@ def test_any_scale_and_ratio_is_refused_or_exact(exp_scale, exp_ratio, exp_far, 
     np.testing.assert_array_equal(p.stop_code, q.stop_code)
     np.testing.assert_array_equal(p.supports, q.supports)
     np.testing.assert_allclose(p.centers, q.centers, rtol=0, atol=64 * ULP * scene_scale(p))
+
+
+REFALL = ("p = granpack.pack(50, 'S', theta=0.4, seed=1); c = p.centers.copy(); "
+          "k = int(np.argmin(c[:, 0])); ")
+REFALL_CALL = ("_core.refall(c, p.radii, p.stop_code, p.supports, p.width, p.theta, p.cohesion, "
+               "p.gs, True, np.arange(p.n, dtype=np.int64), np.ones(p.n, np.int8))")
+
+
+def test_core_refall_refuses_disks_outside_the_box():
+    """A disk sunk into the floor crashed the re-fall (SIGSEGV); into a wall, or NaN, gave
+    garbage or an unclear error."""
+    expect({
+        "into the floor": (REFALL + "c[0, 1] = p.radii[0] * (1 - 1e-3); " + REFALL_CALL,
+                           r"disk 0 at .* overlaps the floor or a wall"),
+        "into a wall": (REFALL + "c[k, 0] = p.radii[k] * (1 - 1e-3); " + REFALL_CALL,
+                        r"overlaps the floor or a wall"),
+        "outside": (REFALL + "c[k, 0] = -1.0; " + REFALL_CALL, r"overlaps the floor or a wall"),
+        "nan": (REFALL + "c[k, 0] = np.nan; " + REFALL_CALL, r"must be finite"),
+    })

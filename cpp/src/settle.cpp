@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "granpack/limits.hpp"
+
 namespace granpack {
 
 RefallResult refall(const DepositionParams& params, const PackingArrays& packing,
@@ -14,6 +16,21 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
   const size_t n = packing.size();
   if (packing.centres.size() != 2 * n || packing.stop.size() != n || packing.supports.size() != 2 * n)
     throw std::invalid_argument("packing arrays have inconsistent lengths");
+  // Every disk finite, on or above the floor and inside the walls (up to the contact
+  // tolerance): the fall's spatial index and its events assume it (a disk sunk into the floor
+  // crashed it).
+  for (size_t i = 0; i < n; ++i) {
+    const double x = packing.centres[2 * i], y = packing.centres[2 * i + 1], r = packing.radii[i];
+    const double room = kTouchRel * r + kTouchUlps * kEps * (std::fabs(x) + std::fabs(y) + r + params.width);
+    const double slack = r - room;
+    if (!std::isfinite(x) || !std::isfinite(y) || !(r > 0.0) || !std::isfinite(r))
+      throw std::invalid_argument("disk " + std::to_string(i) + ": centre and radius must be "
+                                  "finite and the radius positive");
+    if (y < slack || (params.walls && (x < slack || x > params.width - slack)))
+      throw std::invalid_argument("disk " + std::to_string(i) + " at (" + std::to_string(x) + ", " +
+                                  std::to_string(y) + ") with radius " + std::to_string(r) +
+                                  " overlaps the floor or a wall beyond the contact tolerance");
+  }
   std::vector<uint8_t> released(n, 0);
   for (size_t q = 0; q < k; ++q) {
     const int64_t id = order[q];
