@@ -376,3 +376,17 @@ def test_core_refall_refuses_disks_outside_the_box():
         "outside": (REFALL + "c[k, 0] = -1.0; " + REFALL_CALL, r"overlaps the floor or a wall"),
         "nan": (REFALL + "c[k, 0] = np.nan; " + REFALL_CALL, r"must be finite"),
     })
+
+
+def test_identical_centres_are_refused_wherever_contacts_are_found():
+    """Two disks at one point have no normal: contacts skipped them without a word, and check
+    and settle then called such a packing stable (issues 17, 20)."""
+    from granpack import stability
+
+    p = granpack.pack(30, "S", theta=0.4, seed=1)
+    c = p.centers.copy()
+    c[5] = c[4]
+    q = Packing(c, p.radii, p.stop_code, p.supports, p.params)
+    for call in (q.contacts, lambda: stability.check(q), lambda: granpack.settle(q)):
+        with pytest.raises(ValueError, match="disks 4 and 5 have identical centres"):
+            call()

@@ -85,7 +85,12 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     for (int32_t b : near) {
       const double dx = c[2 * b] - xa, dy = c[2 * b + 1] - ya;
       const double d = std::sqrt(dx * dx + dy * dy), sum = ra + r[b];
-      if (d - sum <= touch_tolerance(sum, scale, rel_tol) && d > 0.0) add(a, b, dx / d, dy / d, d - sum);
+      if (d == 0.0)  // no normal exists, and no packing holds two disks at one point
+        throw std::invalid_argument("disks " + std::to_string(a) + " and " + std::to_string(b) +
+                                    " have identical centres (" + std::to_string(xa) + ", " +
+                                    std::to_string(ya) + "): a packing cannot hold two disks at "
+                                    "one point");
+      if (d - sum <= touch_tolerance(sum, scale, rel_tol)) add(a, b, dx / d, dy / d, d - sum);
     }
   }
   return out;
