@@ -239,3 +239,18 @@ def test_scene_bad_export(tmp_path, capsys, text, match):
     assert cli.main(["run", str(scene), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert match in err and "bad.toml" in err
+
+
+def test_vtk_of_an_empty_packing_or_one_without_contacts(tmp_path):
+    """An empty packing was an IndexError from inside meshio; a packing without contacts (a disk
+    in the air) could not be written either (meshio refuses an empty cell block)."""
+    import meshio  # in granpack[all], which the test extra installs
+    with pytest.raises(ValueError, match="no disks"):
+        export.vtk(granpack.pack(0, "S", seed=1), tmp_path / "empty.vtu")
+    assert not list(tmp_path.iterdir())
+    p = granpack.Packing(np.array([[0.5, 2.0]]), np.array([0.1]), np.zeros(1, np.int8),
+                         np.full((1, 2), granpack.NO_SUPPORT),
+                         dict(width=1.0, walls=True, theta=0.0, cohesion=0.0, gs=1.0))
+    m = meshio.read(export.vtk(p, tmp_path / "one.vtu"))
+    assert m.points.shape == (1, 3) and [c.type for c in m.cells] == ["vertex"]
+    assert m.point_data["radius"].tolist() == [0.1]
