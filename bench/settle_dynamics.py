@@ -10,7 +10,7 @@ pack(N, "S", theta, seed=1, r_max=0.5/sqrt(N)*1.6), rotation free:
    lowest first (_core.place_on_supports); (b) close the gaps of every contact with a force by
    minimum-norm Gauss-Newton (_core.close_gaps), adding pairs that come to overlap; then the
    exact LP on the result, and the forces of step 1 projected onto it (_core.project_forces)
-   and verified (granpack.certificate.verify).
+   and verified (granpack.certificate.verify); e of the exact packing (measure.void_ratio).
 
     python bench/settle_dynamics.py [N ...]      # default 1000; writes
                                                  # bench/results/settle-dynamics.md
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import granpack
-from granpack import _core, certificate, stability
+from granpack import _core, certificate, measure, stability
 from granpack.contacts import Contacts
 
 
@@ -68,8 +68,15 @@ def run(n: int, sweeps: int, theta: float = 0.4, steps: int = 1500) -> dict:
 
     def finish(tag, cc, t_exact):
         qq = granpack.Packing(cc, r, p.stop_code, p.supports, p.params)
-        cs = qq.contacts()
         move = np.hypot(*(cc - c).T) / r
+        try:
+            cs = qq.contacts()
+        except ValueError as err:  # a diverged run can put two disks at one point
+            out[tag] = {"exact_s": t_exact, "move_median": float(np.median(move)),
+                        "move_max": float(move.max()), "lp_unbalanced": str(err)[:60],
+                        "lp_s": float("nan"), "projected_verified": False,
+                        "projected_equilibrium": float("nan"), "e": float("nan")}
+            return
         N0 = np.array([forces.get((a, b), (0.0, 0.0))[0] for a, b in zip(cs.i.tolist(), cs.j.tolist())])
         T0 = np.array([forces.get((a, b), (0.0, 0.0))[1] for a, b in zip(cs.i.tolist(), cs.j.tolist())])
         w = p.gs * np.pi * r**2
@@ -86,7 +93,8 @@ def run(n: int, sweeps: int, theta: float = 0.4, steps: int = 1500) -> dict:
             unb, t_lp = str(err)[:60], float("nan")
         out[tag] = {"exact_s": t_exact, "move_median": float(np.median(move)),
                     "move_max": float(move.max()), "lp_unbalanced": unb, "lp_s": t_lp,
-                    "projected_verified": ver.ok, "projected_equilibrium": ver.equilibrium}
+                    "projected_verified": ver.ok, "projected_equilibrium": ver.equilibrium,
+                    "e": measure.void_ratio(qq)["e"]}
 
     t = time.perf_counter()
     cc, _ = _core.place_on_supports(c, r, W, True, ci, cj, N, 0.05)
@@ -112,7 +120,7 @@ def main(argv):
              f"`python bench/settle_dynamics.py {' '.join(argv)}`", "",
              "| N | sweeps per step | dynamics s | steps | v max | imbalance | LP of the rest (1e-4 contacts) | "
              "its overlap | route | exact s | move median / max (r) | exact LP unbalanced | "
-             "projected forces verified |", "|" + "---|" * 13]
+             "projected forces verified | e (default window) |", "|" + "---|" * 14]
     for o in rows:
         for tag in ("place", "close"):
             x = o[tag]
@@ -121,7 +129,8 @@ def main(argv):
                          f"{o['imbalance']:.1e} | {o['rest_lp_unbalanced']:.3g} | "
                          f"{o['rest_overlap']:.1e} | {tag} | {x['exact_s']:.3f} | "
                          f"{x['move_median']:.1e} / {x['move_max']:.1e} | {unb} | "
-                         f"{x['projected_verified']} ({x['projected_equilibrium']:.1e}) |")
+                         f"{x['projected_verified']} ({x['projected_equilibrium']:.1e}) | "
+                         f"{x['e']:.3f} |")
     text = "\n".join(lines) + "\n"
     print(text)
     out = Path(__file__).parent / "results" / "settle-dynamics.md"

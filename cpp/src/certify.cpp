@@ -43,7 +43,7 @@ struct Partner {
 // A uniform grid of the disks placed so far (cell = the largest diameter), for overlap queries.
 class PlacedGrid {
  public:
-  PlacedGrid(const double* c, const double* r, size_t n, double r_max) : c_(c), r_(r) {
+  PlacedGrid(const double* c, size_t n, double r_max) {
     h_ = 2.0 * r_max;
     double x_lo = 0.0, x_hi = 0.0, y_hi = 0.0;
     for (size_t i = 0; i < n; ++i) {
@@ -73,8 +73,6 @@ class PlacedGrid {
     return std::clamp(static_cast<int64_t>(std::floor(y / h_)), int64_t{0}, ny_ - 1);
   }
   size_t cell(double x, double y) const { return static_cast<size_t>(row(y) * nx_ + col(x)); }
-  const double* c_;
-  const double* r_;
   double h_ = 1.0, x0_ = 0.0;
   int64_t nx_ = 1, ny_ = 1;
   std::vector<std::vector<int64_t>> cells_;
@@ -179,7 +177,7 @@ PlaceReport place_on_supports(double* centres, const double* radii, size_t n, do
   });
   std::vector<char> placed(n, 0);
   std::vector<double> shift(2 * n, 0.0);  // how far each placed disk moved
-  PlacedGrid grid(centres, radii, n, r_max);
+  PlacedGrid grid(centres, n, r_max);
   // Allow this much overlap with what is placed (far inside the contact tolerance).
   constexpr double kSlack = 1e-12;
   std::vector<int64_t> nearby;

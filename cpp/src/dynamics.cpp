@@ -46,7 +46,7 @@ Bodies make_bodies(const DynamicsParams& p, const double* radii, size_t n) {
   return b;
 }
 
-void fill_pair(Pair& c, const Bodies& b, const double* radii, double dt) {
+void fill_pair(Pair& c, const Bodies& b, double dt) {
   const size_t i = static_cast<size_t>(c.i);
   double wnn = b.inv_m[i], wtt = b.inv_m[i] + b.inv_i[i] * c.ri * c.ri;
   double scale = 1.0 / b.inv_m[i];
@@ -56,7 +56,6 @@ void fill_pair(Pair& c, const Bodies& b, const double* radii, double dt) {
     wtt += b.inv_m[j] + b.inv_i[j] * c.rj * c.rj;
     scale = std::min(scale, 1.0 / b.inv_m[j]);
   }
-  (void)radii;
   c.wn = 1.0 / wnn;
   c.wt = 1.0 / wtt;
   c.scale = scale * dt;
@@ -193,7 +192,7 @@ DynamicsReport run_dynamics(const DynamicsParams& params, const double* radii, s
       c.j = static_cast<int32_t>(cl.j[q]);
       c.ri = radii[cl.i[q]];
       c.rj = cl.j[q] >= 0 ? radii[cl.j[q]] : 0.0;
-      fill_pair(c, b, radii, dt);
+      fill_pair(c, b, dt);
       const auto it = warm.find(pair_key(cl.i[q], cl.j[q], static_cast<int64_t>(n)));
       if (it != warm.end()) {
         c.pn = it->second.first;

@@ -279,15 +279,14 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
                   "support_0": pad(p.supports[:, 0], -4), "support_1": pad(p.supports[:, 1], -4),
                   "disk_id": np.concatenate([np.arange(p.n), i[sup]]).astype(np.int64),
                   "is_disk": np.r_[np.ones(p.n, np.int64), np.zeros(sup.size, np.int64)]}
-    blocks = [("vertex", np.arange(m, dtype=np.int64).reshape(-1, 1)),
-              ("line", np.column_stack([i, end]).astype(np.int64))]
+    cells = [("vertex", np.arange(m, dtype=np.int64).reshape(-1, 1)),
+             ("line", np.column_stack([i, end]).astype(np.int64))]
     cell_data = {"contact_j": [np.full(m, -5, np.int64), j]}
     for name, a in data.items():
         cell_data[name] = [np.full((m,) + a.shape[1:], np.nan), a]
-    # An empty block (no disks, or no contacts) is left out: meshio cannot write one.
-    keep = [k for k, (_, b) in enumerate(blocks) if len(b)]
-    cells = [blocks[k] for k in keep]
-    cell_data = {name: [v[k] for k in keep] for name, v in cell_data.items()} if keep else {}
+    if i.size == 0:  # no contacts: meshio cannot write an empty block of lines
+        cells = cells[:1]
+        cell_data = {name: v[:1] for name, v in cell_data.items()}
     path = Path(path)
     if path.suffix != ".vtu":
         raise ValueError(f"path must end in .vtu (VTK XML UnstructuredGrid), got {str(path)!r}")

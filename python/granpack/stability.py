@@ -638,7 +638,6 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     T = sum(ct * p for (_, ct), p in zip(cols, parts))
     N = np.maximum(N, 0.0)
     mu = float(np.tan(packing.theta))
-    margin = N * mu + packing.cohesion - np.abs(T)
     resid = A @ x * wbar + signed - rhs.ravel()
     per_disk = slack.reshape(n, dof).sum(axis=1)
     imbalance = np.zeros((n, 3))
@@ -649,7 +648,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     cert = None
     if stable:
         N, T, cert = _certified(packing, c, f, rotation, N, T, weight)
-        margin = N * mu + packing.cohesion - np.abs(T)
+    margin = N * mu + packing.cohesion - np.abs(T)
     timings["total"] = time.perf_counter() - t0
     return StabilityResult(stable=bool(stable), unbalanced=unbalanced, unstable=unstable,
                            slack=per_disk, imbalance=imbalance, i=c.i, j=c.j, normal=c.normal,
