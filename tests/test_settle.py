@@ -49,8 +49,10 @@ def assert_settled_geometry(p, rel=1e-9):
 
 
 def test_settled_random_scenes_stand_by_the_oracle():
+    """Every box scene ends stable (by the independent oracle); on an open floor only a
+    frictionless, cohesionless heap may end unstable, and says why ("no_stable_heap")."""
     rng = np.random.default_rng(7)
-    done = {"converged": 0, "moved": 0, "theta0": 0}
+    done = {"converged": 0, "moved": 0, "theta0": 0, "descent": 0}
     for _ in range(40):
         r, x, kw = random_scene(rng, 50)
         p = granpack.deposit(r, x, **kw)
@@ -61,14 +63,19 @@ def test_settled_random_scenes_stand_by_the_oracle():
             st, unb = oracle.check(q, rot)
             assert st == rec.converged == rec.final.stable, (kw, rot, rec, unb)
             assert abs(unb - rec.unbalanced[-1]) <= 1e-9
-            assert rec.stop_reason in ("stable", "stalled", "cycle", "max_rounds")
             assert (rec.stop_reason == "stable") == rec.converged
+            open_frictionless = not q.walls and q.theta == 0 and q.cohesion == 0
+            if open_frictionless:
+                assert rec.stop_reason in ("stable", "no_stable_heap"), (kw, rot, rec)
+            else:
+                assert rec.converged, (kw, rot, rec)
             done["converged"] += rec.converged
             done["moved"] += not np.array_equal(q.centers, p.centers)
             done["theta0"] += rec.converged and kw["theta"] == 0.0
-    # Measured: 76 of 80 settle, 16 of the 18 at theta 0; before floor disks could slide, 60
-    # and 13 (a little room: which disks the LP calls unstable is not unique).
-    assert done["converged"] >= 72 and done["theta0"] >= 15 and done["moved"] >= 20, done
+            done["descent"] += int(rec.steps.sum() > 0)
+    # Measured: 76 of 80 settled by the rounds alone (16 of the 18 at theta 0); the descent
+    # finishes the rest except on open frictionless floors.
+    assert done["moved"] >= 20 and done["descent"] >= 1, done
 
 
 def test_settling_a_friction_pile_converges():
@@ -138,6 +145,7 @@ def test_pack_settle_and_the_scene_stage(tmp_path):
     assert (tmp_path / "settle.json").is_file() and (tmp_path / "rigid.png").is_file()
     assert (tmp_path / "settle.png").is_file()
     for bad, key in (({"rotation": "spin"}, "settle.rotation"), ({"max_rounds": 0}, "settle.max_rounds"),
+                     ({"max_steps": 0}, "settle.max_steps"),
                      ({"rounds": 3}, "settle.rounds")):
         with pytest.raises(ValueError, match=key):
             scene.from_dict({"pack": {"n": 5}, "settle": bad})
@@ -321,20 +329,18 @@ ROW_ROUNDS = {"locked": 2, "free": 2}  # measured: the pairs move as blocks in r
 
 
 @pytest.mark.parametrize("rotation", ["locked", "free"])
-def test_a_frictionless_pile_settles_except_inside(rotation):
-    """pack(400, "S", theta=0) does not converge: disks inside the pile pushed sideways stay
-    where SPEC 3 puts them back (a limit of the model). But no floor disk is left unbalanced
-    (before floor disks could slide, settling stalled at once with unbalanced 0.51 -> 0.51).
-    How far unbalanced falls depends on the optimal vertices the rounds' LPs return (0.09 to
-    0.46 measured with the interior point's and the dual's vertex in round 0), so only the fall
-    itself is asserted."""
+def test_a_frictionless_pile_settles(rotation):
+    """pack(400, "S", theta=0) does not settle by the rounds alone: disks inside the pile pushed
+    sideways stay where SPEC 3 puts them back (measured: unbalanced 0.09 to 0.46 left). The
+    descent finishes it: stable by the oracle, every step lowering the potential energy."""
     p = granpack.pack(400, "S", theta=0.0, seed=1)
     q, rec = settle(p, rotation=rotation, max_rounds=30)
-    res = rec.final
-    floor = res.i[res.j == granpack.FLOOR]
-    assert not np.isin(res.unstable, floor).any()
-    assert rec.unbalanced[-1] < 0.9 * rec.unbalanced[0], rec
+    assert rec.converged and rec.stop_reason == "stable", rec
+    assert rec.steps.sum() > 0
+    assert oracle.check(q, rotation)[0]
     assert_settled_geometry(q)
+    energy = lambda pk: float((pk.radii**2 * pk.centers[:, 1]).sum())  # noqa: E731
+    assert energy(q) < energy(p)
 
 
 def test_released_floor_disks_go_first_outer_ends_first():
@@ -485,15 +491,15 @@ def test_a_disk_perched_on_top_pivots_off_on_the_drive_side():
     assert np.array_equal(cen, c)  # on top: the fall alone leaves it there
 
 
-def test_a_cycling_pile_is_cut_short():
-    """This box pile (rotation free) repeats a state: without detecting it, settling ran all 200
-    rounds at unbalanced 0.052 (measured); the repeated state escalates and then ends 'cycle'
-    (after 21 rounds, measured). The pile depends on which optimal vertex each round's LP
-    returns: this one was chosen, by search, with today's check."""
+def test_a_cycling_pile_is_finished_by_the_descent():
+    """This box pile (rotation free) repeats a state in the rounds: without detecting it,
+    settling ran all 200 rounds at unbalanced 0.052 (measured); the repeated state escalates,
+    the rounds end, and the descent takes it to a stable packing."""
     p = granpack.pack(150, "S", r_max=0.05, theta=0.0, drop_window=(0.45, 0.55), seed=9)
     q, rec = settle(p, rotation="free", max_rounds=40)
-    assert rec.stop_reason == "cycle" and not rec.converged and rec.rounds <= 25, rec
-    assert not oracle.check(q, "free")[0]
+    assert rec.converged and rec.steps.sum() > 0, rec
+    assert rec.steps[:rec.rounds - np.count_nonzero(rec.steps) + 1].sum() == 0  # rounds first
+    assert oracle.check(q, "free")[0]
     assert_settled_geometry(q)
 
 

@@ -229,7 +229,7 @@ def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
     # Seeds whose settling has late rounds with few changes (free seed 7: 7 of 8 rounds).
     for seed in (3, 5) if rotation == "locked" else (3, 7):
         granpack.settle(granpack.pack(250, "S", theta=0.4, seed=seed), rotation=rotation,
-                        max_rounds=8)
+                        max_rounds=8, max_steps=1)  # the rounds' checks (one descent check)
     assert sum(kw.get("warm") is not None for _, kw, _ in seen) >= 2
     for q, kw, w in seen:
         cold = real(q, rotation=rotation)

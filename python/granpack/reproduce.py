@@ -31,6 +31,8 @@ def _verdict(paper_value: float, iv: dict) -> str:
 
 SETTLE_THETAS = (0.0, 0.2, 0.4, 0.6)
 SETTLE_HEAP_N, SETTLE_HEAP_R = 300, 0.015  # smaller heaps than above: every round is an LP
+HEAP_STEPS = 20  # descent steps after the rounds: a heap's descent is slow (measured: 300 disks,
+# theta 0.2, locked, not stable after 100 steps, 13 s), and this is a report, not a settle study
 
 
 def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
@@ -76,7 +78,7 @@ def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
             for s in range(k_heap):
                 h = pack(SETTLE_HEAP_N, "S", r_max=SETTLE_HEAP_R, theta=theta, walls=False,
                          drop_window=(0.45, 0.55), seed=s)
-                q, rec = settle(h, rotation=rot, max_rounds=20)
+                q, rec = settle(h, rotation=rot, max_rounds=20, max_steps=HEAP_STEPS)
                 fits.append(measure.angle_of_repose(q))
                 floor = q.centers[:, 1] - q.radii <= 1e-9
                 base = float((q.centers[floor, 0] + q.radii[floor]).max()
@@ -103,13 +105,11 @@ def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
            f"({'rising' if falls else 'not monotone'} with theta), with rotation locked "
            + ", ".join(f"{angles[(t, 'locked')]:.0f}°" for t in SETTLE_THETAS)
            + ", against " + ", ".join(f"{unsettled.get(t, math.nan):.0f}°" for t in SETTLE_THETAS)
-           + " unsettled. Heaps rarely end stable: their floor disks slide outwards (one "
-           "diameter per round on an open floor) and disks inside a heap pushed sideways pivot "
-           "over their support on that side, but toes still creeping out run out of rounds "
-           "('max_rounds'), and a disk stuck through six support levels stops it ('stalled', "
-           "or 'cycle' when it got there through a repeated state); at theta 0 on an open floor "
-           "no stable state exists short of a monolayer. The angles are those of the packing "
-           "where settling stopped.", ""]
+           + " unsettled. Heaps rarely end stable here: after 20 rounds (floor disks slide "
+           "outwards, disks inside pushed sideways pivot over their support) the descent gets "
+           f"{HEAP_STEPS} steps, and a heap's toes are still flowing then ('max_steps'); at theta 0 "
+           "on an open floor no stable state exists short of a monolayer ('no_stable_heap'). "
+           "The angles are those of the packing where settling stopped.", ""]
     return md
 
 

@@ -53,7 +53,7 @@ EXPORTS = {"lammps": "packing.data", "vtk": "packing.vtu", "xyz": "packing.xyz",
 
 _TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict, "figures": dict,
         "export": dict, "settle": dict}
-_SETTLE = {"rotation": str, "max_rounds": int}
+_SETTLE = {"rotation": str, "max_rounds": int, "max_steps": int}
 _PACK = {"n": int, "gradation": (str, dict), "r_max": float, "width": float, "theta": float,
          "cohesion": float, "gs": float, "seed": int, "walls": bool, "drop_window": list}
 _MEASURE = {"window": list, "bins": int, "repose": bool}
@@ -195,9 +195,10 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
         if settle.get("rotation", "free") not in ("locked", "free"):
             raise ValueError(f"scene {source}: key 'settle.rotation' must be 'locked' or 'free', "
                              f"got {settle['rotation']!r}")
-        if settle.get("max_rounds", 1) < 1:
-            raise ValueError(f"scene {source}: key 'settle.max_rounds' must be >= 1, "
-                             f"got {settle['max_rounds']!r}")
+        for key in ("max_rounds", "max_steps"):
+            if settle.get(key, 1) < 1:
+                raise ValueError(f"scene {source}: key 'settle.{key}' must be >= 1, "
+                                 f"got {settle[key]!r}")
     figures, dpi = ["packing"], 150
     if "figures" in data:
         _check(data["figures"], _FIGURES, "figures.", source)
@@ -365,6 +366,7 @@ ordering = "auto"              # "auto", "disk-amd", "nd", "amd", "natural", or 
 [settle]                       # settle.json: re-place what cannot stand (SPEC 7.2) before measuring
 rotation = "free"              # "locked" (disks slide, never roll: the paper's) or "free" (they roll)
 max_rounds = 100               # rounds of check and re-fall, >= 1
+max_steps = 10000              # then steps of the descent at most, >= 1
 
 [figures]                      # PNG figures; without this table only packing.png is drawn
 draw = ["packing", "size", "gradation", "rose", "axial", "shear", "random", "heap", "settle",

@@ -1,5 +1,15 @@
 """Settling (SPEC section 7.2): turn a deposited packing into one that stands.
 
+Two phases. The rounds (below) move the disks by the rule of SPEC section 3 and settle most
+frictional packings in a few checks, but on their own they can end short of a stable packing
+("stalled", "cycle", or ``max_rounds``): every frictionless box did, and some frictional ones.
+From where they end, the descent (``granpack._descent``) takes over: quasi-static steps, each a
+linear program that lowers the potential energy by what the load can do against the contacts'
+friction and cohesion, never overlapping, until ``stability.check`` proves the packing stable.
+It ends on every box scene we tried (see the README's settling section for the figures); the
+one case with no stable end short of a single layer, a frictionless cohesionless heap on an
+open floor, ends after the rounds with ``stop_reason`` "no_stable_heap".
+
 Each round: ``stability.check``; release the unstable disks and, transitively, every disk whose
 recorded supports include a released disk; re-place the released disks, each falling from where
 it is by the rule of SPEC section 3 with every other disk fixed (in the C++ engine). The rule of
@@ -54,12 +64,15 @@ is pushed to. Our choices where the SPEC is silent:
   from the disk that released it. A floor disk so released or stuck, with a drive, also
   releases the row of floor disks it touches on that side, each driven the same way (the check
   may put the imbalance on the first of a row, not on the one free to move).
-- Settling stops when the packing is stable, after ``max_rounds`` rounds, or when a disk stays
-  stuck through more than _MAX_DEPTH levels (``stop_reason`` "stable", "max_rounds",
-  "stalled"; "cycle" when that disk got there through a repeated state).
-  On an open floor at theta 0 no stable state exists short of a monolayer (every disk resting
-  on two others is pushed apart, and nothing ends the floor): such heaps end "max_rounds",
-  "stalled" or "cycle" by design, and their toes creep outwards one diameter per round.
+- The rounds stop when the packing is stable, after ``max_rounds`` rounds, or when a disk stays
+  stuck through more than _MAX_DEPTH levels (a repeated state counts as stuck: the rounds
+  between would repeat forever); the descent then runs, at most ``max_steps`` steps.
+  On an open floor at theta 0 (C = 0) no stable state exists short of a monolayer (every disk
+  resting on two others is pushed apart, and nothing ends the floor): there the descent does
+  not run and settling ends "no_stable_heap".
+- After the descent, stop codes and supports are read off the final check's forces
+  (``_descent.rest_supports``): floor, cradled on the hardest-pushing disk below on each side,
+  wall, or perched.
 """
 from __future__ import annotations
 
@@ -68,7 +81,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core, _validate, stability
+from . import _core, _descent, _validate, stability
 from .packing import FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
@@ -78,18 +91,20 @@ _RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of it
 
 @dataclass(frozen=True, repr=False)
 class SettleRecord:
-    """One row per round (round 0 is the packing as given): disks released in that round,
-    ``unbalanced`` and ``stable`` of the packing after it, and the run time so far (s).
-    ``final`` is the check of the returned packing. ``stop_reason``: "stable", "max_rounds",
-    "stalled" (a disk stuck at the same place through more than six support levels) or
-    "cycle" (the same, reached through a repeated state: the same unstable disks at the same
-    places as in an earlier round)."""
+    """One row per check (row 0 is the packing as given): disks released (a round) or moved (a
+    descent row) since the row before, ``unbalanced`` and ``stable`` of the packing then, the
+    run time so far (s) and ``steps``, the descent steps taken since the row before (0 for a
+    round; a descent row is a check every ``_descent.CHECK_EVERY`` steps or when a step gains
+    nothing). ``final`` is the check of the returned packing. ``stop_reason``: "stable",
+    "max_steps" (the descent's budget ran out), or "no_stable_heap" (theta = 0, C = 0 on an
+    open floor: only a single layer stands, and the rounds' last state is returned)."""
 
     round: np.ndarray
     released: np.ndarray
     unbalanced: np.ndarray
     stable: np.ndarray
     time: np.ndarray
+    steps: np.ndarray
     converged: bool
     stop_reason: str
     rotation: str
@@ -105,7 +120,8 @@ class SettleRecord:
                 "released": self.released[1:].tolist(), "released_total": int(self.released.sum()),
                 "unbalanced_before": float(self.unbalanced[0]),
                 "unbalanced_after": float(self.unbalanced[-1]),
-                "unbalanced": self.unbalanced.tolist(), "time_s": self.time.tolist()}
+                "unbalanced": self.unbalanced.tolist(), "time_s": self.time.tolist(),
+                "steps": self.steps.tolist(), "steps_total": int(self.steps.sum())}
 
     def __repr__(self) -> str:
         return (f"SettleRecord(rounds={self.rounds}, converged={self.converged}, "
@@ -204,20 +220,25 @@ def _stuck_depth(depth: np.ndarray, unstable: np.ndarray, centers: np.ndarray,
     seen[key] = depth[unstable].copy()
 
 
-def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100, progress=None,
-           time_limit: float = 3600.0):
+def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
+           max_steps: int = 10000, progress=None, time_limit: float = 3600.0):
     """Settle a packing (SPEC 7.2); returns ``(Packing, SettleRecord)``.
 
     rotation: "free" (the default: round disks roll, the physical case of SPEC 7.2) or
-    "locked" (the paper's blocks, which slide but never turn).
+    "locked" (the paper's blocks, which slide but never turn). max_rounds: rounds of the SPEC 3
+    rule before the descent takes over; max_steps: the descent's steps at most.
     The disks keep their indices; stop reasons and supports describe the final positions. The
-    final packing is checked by ``stability.check`` (``record.final``), and ``record.converged``
-    says whether it is stable. ``progress(round, record_row)`` is called after each round with a
-    dict (round, released, unbalanced, stable, time). Ctrl-C interrupts (KeyboardInterrupt).
+    final packing is checked by ``stability.check`` (``record.final``, with its certificate when
+    stable), and ``record.converged`` says whether it is stable. ``progress(row, record_row)``
+    is called after each row of the record with a dict (round, released, unbalanced, stable,
+    time, steps). Ctrl-C interrupts (KeyboardInterrupt). Raises StabilityError when the packing
+    is not stable within ``time_limit`` seconds; the error's ``packing`` and ``record`` are what
+    settling had reached (as last checked).
     """
     if not isinstance(rotation, str) or rotation not in stability.ROTATIONS:
         raise ValueError(f"rotation must be one of {stability.ROTATIONS}, got {rotation!r}")
     max_rounds = _validate.integer("max_rounds", max_rounds, lo=1)
+    max_steps = _validate.integer("max_steps", max_steps, lo=1)
     time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be callable or None, got {type(progress).__name__}")
@@ -227,7 +248,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100, p
         raise ValueError("packing has no disks: there is nothing to settle")
     t0 = time.perf_counter()
     res = stability.check(packing, rotation=rotation, time_limit=time_limit)
-    rows = [(0, 0, res.unbalanced, res.stable, time.perf_counter() - t0)]
+    rows = [(0, 0, res.unbalanced, res.stable, time.perf_counter() - t0, 0)]
     current, reason = packing, "stable"
     before = np.full_like(packing.centers, np.nan)
     depth = np.zeros(packing.n, np.int64)
@@ -252,7 +273,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100, p
             frontier = np.unique(parent)
             seeds = np.union1d(seeds, frontier)
         over = depth[unst] > _MAX_DEPTH
-        if over.any():
+        if over.any() or time.perf_counter() - t0 > time_limit:
             reason = "cycle" if cycled[unst[over]].any() else "stalled"
             break
         # Where a floor disk slides: its own drive, else its wedge.
@@ -286,14 +307,41 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100, p
             turn[up] = 0
         current = Packing(centers, current.radii, stop, supports, current.params, current.draws)
         res = stability.check(current, rotation=rotation, time_limit=time_limit, warm=res)
-        rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0))
+        rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0, 0))
         if progress is not None:
-            progress(k, dict(zip(("round", "released", "unbalanced", "stable", "time"), rows[-1])))
+            progress(k, dict(zip(_ROW_KEYS, rows[-1])))
     else:
         reason = "stable" if res.stable else "max_rounds"
-    cols = list(zip(*rows))
-    record = SettleRecord(round=np.array(cols[0]), released=np.array(cols[1]),
-                          unbalanced=np.array(cols[2]), stable=np.array(cols[3]),
-                          time=np.array(cols[4]), converged=bool(res.stable), stop_reason=reason,
-                          rotation=rotation, final=res)
+    if not res.stable and not current.walls and current.theta == 0 and current.cohesion == 0:
+        reason = "no_stable_heap"  # only a single layer stands: the rounds' state is returned
+    elif not res.stable:
+        def record(check, moved, taken):
+            rows.append((rows[-1][0] + 1, moved, check.unbalanced, check.stable,
+                         time.perf_counter() - t0, taken))
+            if progress is not None:
+                progress(rows[-1][0], dict(zip(_ROW_KEYS, rows[-1])))
+
+        current, res, reason = _descent.descend(current, res, rotation, max_steps=max_steps,
+                                                deadline=t0 + time_limit, record=record)
+    record = _record(rows, res, reason, rotation)
+    if reason == "time_limit":
+        err = stability.StabilityError(
+            f"settle: not stable within time_limit={time_limit} s: {record.rounds} rounds "
+            f"({int(record.steps.sum())} descent steps), unbalanced {record.unbalanced[0]:.3g} -> "
+            f"{record.unbalanced[-1]:.3g}; the packing and record so far are the error's "
+            "packing and record attributes")
+        err.packing, err.record = current, record
+        raise err
     return current, record
+
+
+_ROW_KEYS = ("round", "released", "unbalanced", "stable", "time", "steps")
+
+
+def _record(rows, res, reason, rotation):
+    cols = list(zip(*rows))
+    return SettleRecord(round=np.array(cols[0]), released=np.array(cols[1]),
+                        unbalanced=np.array(cols[2]), stable=np.array(cols[3]),
+                        time=np.array(cols[4]), steps=np.array(cols[5]),
+                        converged=bool(res.stable), stop_reason=reason, rotation=rotation,
+                        final=res)

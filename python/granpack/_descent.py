@@ -1,0 +1,250 @@
+"""Settling's descent (SPEC 7.2, our choice where the SPEC is silent): quasi-static steps, each a
+linear program that only lowers the potential energy, run until ``stability.check`` proves the
+packing stable.
+
+One step, with every disk free to move by at most ``rho`` of its radius in x, y (and in its rim
+turn ``w = omega r`` with rotation "free"):
+
+    minimise   sum_i W_i dy_i  +  sum_k s_k |dt_k|
+    subject to g_k + n_k . (u_j - u_i) >= 0           for every pair k within the skin,
+
+where ``g_k`` is the pair's gap, ``n_k`` the unit normal from i to j (into the floor or wall),
+``dt_k = t_k . (u_i - u_j) + w_i + w_j`` the slip at the contact (t = (-n_y, n_x)) and
+``s_k = mu N_k + C`` a Tresca threshold: the contact's friction with its normal force N_k taken
+from the previous check, plus the cohesion, on pairs that touch (zero on open pairs).
+
+- The constraint is the pair's distance linearised, and the distance is a convex function of the
+  centres, so a step that satisfies it never makes two disks overlap (only the LP's own tolerance,
+  1e-10 of rho (r_i + r_j), can): no step needs to be undone. Every pair nearer than ``skin``
+  (r_i + r_j) is in the LP, and no pair can close more than 2 sqrt(2) rho r_max in one step.
+- The objective is the weight's work plus what friction and cohesion dissipate, so a step is
+  taken only where the load does more work than the contacts can absorb. u = 0 is feasible; the
+  optimum is 0 exactly when no such motion exists, which (with s_k = mu N_k + C at the same N as
+  the check's forces) is the stability of SPEC 7.1. With theta = 0 the thresholds are the
+  cohesion alone and the descent is an exact sequential-LP minimisation of the potential energy
+  under non-overlap (and cohesive dissipation); with friction, the thresholds come from the last
+  check's normal forces (a fixed point on N: Coulomb's law is not convex, Tresca's is).
+- Sliding does not dilate: the same LP with Coulomb's cone as the constraint (associated flow,
+  the dual of the stability LP) opens every sliding contact by mu |dt| and the disks hop (measured
+  on pack(300, "S", theta=0.2, seed=2), rotation free: 200 steps, unbalanced 0.9 at the end,
+  against 112 steps to a stable packing here).
+- Every CHECK_EVERY steps, and whenever a step gains less than GAIN_TOL of the weight's work
+  over a full step, ``stability.check`` runs on the packing as it stands; it decides the end.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import stability
+from .packing import FLOOR, LEFT_WALL, NO_SUPPORT, RIGHT_WALL, Packing
+
+RHO = 0.1          # the step: each disk moves at most RHO r_i per coordinate
+SKIN = 0.3         # pairs with gap < SKIN (r_i + r_j) (SKIN r_i to floor, walls) enter the LP
+TOUCH = 1e-3       # a pair within TOUCH (r_i + r_j) carries friction and cohesion in a step
+GAIN_TOL = 1e-13   # a step gaining less than this of sum W_i RHO r_i ends the descent (then check)
+CHECK_EVERY = 10   # steps between checks (each check is a row of the settling record)
+_STOP_CODE = {"floor": 0, "wall": 1, "perched": 2, "cradled": 3}
+
+
+def candidates(centers, radii, width, walls, skin=SKIN):
+    """Pairs nearer than skin (r_i + r_j), and disks nearer than skin r_i to the floor or a wall:
+    (i, j, nx, ny, gap), j as in ``Contacts`` (FLOOR, LEFT_WALL, RIGHT_WALL for the boundaries)."""
+    from scipy.spatial import cKDTree
+
+    c, r = centers, radii
+    pairs = cKDTree(c).query_pairs(2.0 * r.max() * (1.0 + skin), output_type="ndarray")
+    i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    d = c[j] - c[i]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    gap = dist - r[i] - r[j]
+    near = gap < skin * (r[i] + r[j])
+    parts = [(i[near], j[near], d[near, 0] / dist[near], d[near, 1] / dist[near], gap[near])]
+    bounds = [(FLOOR, c[:, 1] - r, 0.0, -1.0)]
+    if walls:
+        bounds += [(LEFT_WALL, c[:, 0] - r, -1.0, 0.0), (RIGHT_WALL, width - c[:, 0] - r, 1.0, 0.0)]
+    for ident, g, nx, ny in bounds:
+        k = np.flatnonzero(g < skin * r)
+        parts.append((k, np.full(k.size, ident, np.int64), np.full(k.size, nx),
+                      np.full(k.size, ny), g[k]))
+    return tuple(np.concatenate(a) for a in zip(*parts))
+
+
+def _thresholds(n, i, j, gap, scale, mu, cohesion, forces):
+    """s_k = mu N_k + C on touching pairs, N_k from ``forces`` = (i, j, N) matched by pair."""
+    s = np.zeros(i.size)
+    if forces is not None and mu > 0:
+        fi, fj, fN = forces
+        key = i * (n + 4) + (j + 4)
+        fkey = fi.astype(np.int64) * (n + 4) + (fj.astype(np.int64) + 4)
+        order = np.argsort(fkey)
+        pos = np.minimum(np.searchsorted(fkey[order], key), max(fkey.size - 1, 0))
+        hit = (fkey[order][pos] == key) if fkey.size else np.zeros(key.size, bool)
+        s[hit] = mu * fN[order][pos[hit]]
+    return np.where(gap <= TOUCH * scale, s + cohesion, 0.0)
+
+
+def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, time_limit):
+    """One descent step: returns (displacements (n, 2), relative gain, normal forces of the LP's
+    duals as (i, j, N))."""
+    import scipy.sparse as sp
+
+    n = radii.size
+    dof = 3 if rotation == "free" else 2
+    i, j, nx, ny, g = candidates(centers, radii, width, walls)
+    m = i.size
+    dj = j >= 0
+    jj = np.where(dj, j, 0)
+    sc = np.where(dj, radii[i] + radii[jj], radii[i])
+    s = _thresholds(n, i, j, g, sc, mu, cohesion, forces)
+    fr = np.flatnonzero(s > 0)
+    mf = fr.size
+    bnd = np.repeat(RHO * radii, dof)  # unknowns in units of the step
+    K = float((weight * RHO * radii).mean())  # work in units of a mean disk's full step
+    rows, cols, vals = [], [], []
+    k = np.arange(m)
+    for comp, cn in ((0, nx), (1, ny)):  # n.(u_j - u_i) over RHO (r_i + r_j)
+        rows += [k, k[dj]]
+        cols += [dof * i + comp, dof * jj[dj] + comp]
+        vals += [-cn * bnd[dof * i + comp] / (RHO * sc), cn[dj] * bnd[dof * jj[dj] + comp] / (RHO * sc[dj])]
+    fi, fj, fd, fs = i[fr], jj[fr], dj[fr], RHO * sc[fr]
+    q = np.arange(mf)
+    nu = dof * n
+    for sign, base in ((-1.0, m), (1.0, m + mf)):  # tau -/+ dt >= 0, tau in units of RHO sc
+        row = base + q
+        rows.append(row)
+        cols.append(nu + q)
+        vals.append(np.ones(mf))
+        terms = [(0, -ny[fr], -1.0), (1, nx[fr], -1.0)]  # t = (-n_y, n_x); dt has +t.u_i, -t.u_j
+        for comp, ct, on_j in terms:
+            rows += [row, row[fd]]
+            cols += [dof * fi + comp, dof * fj[fd] + comp]
+            vals += [sign * ct * bnd[dof * fi + comp] / fs,
+                     on_j * sign * ct[fd] * bnd[dof * fj[fd] + comp] / fs[fd]]
+        if dof == 3:  # + w_i + w_j
+            rows += [row, row[fd]]
+            cols += [dof * fi + 2, dof * fj[fd] + 2]
+            vals += [sign * bnd[dof * fi + 2] / fs, sign * bnd[dof * fj[fd] + 2] / fs[fd]]
+    # The step's box |u| <= 1 as rows, the unknowns free. Motions that do no work are not unique
+    # and the simplex's vertex may still make them (a lone falling disk slides sideways a full
+    # step), but far fewer than with the box as bounds, where a nonbasic column always sits at a
+    # bound: measured on pack(300, "S", r_max=0.03, theta=0.4, seed=1), rotation free, 13
+    # descent steps and 6.9 s against 99 steps and 42 s. (Presolve off, which keeps the rows
+    # from turning back into bounds: 67 steps, 44 s.)
+    rows.append(m + 2 * mf + np.arange(nu))
+    cols.append(np.arange(nu))
+    vals.append(np.ones(nu))
+    nrow = m + 2 * mf + nu
+    A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(nrow, nu + mf))
+    row_lo = np.concatenate([-g / (RHO * sc), np.zeros(2 * mf), -np.ones(nu)])
+    row_up = np.concatenate([np.full(m + 2 * mf, np.inf), np.ones(nu)])
+    work = np.zeros(nu)
+    work[1::dof] = weight * RHO * radii / K
+    cost = np.concatenate([work, s[fr] * fs / K])
+    lower = np.concatenate([np.full(nu, -np.inf), np.zeros(mf)])
+    upper = np.full(nu + mf, np.inf)
+    out = {}
+    # The dual simplex is the fastest here (0.03-0.5 s a step at 300 disks), but on a degenerate
+    # step it can pivot for minutes (10^6 pivots, measured with split variables): past a pivot
+    # budget the interior point with crossover decides instead.
+    for method, options in (("simplex", (("simplex_iteration_limit", 20 * (nrow + nu + mf)),)),
+                            ("ipm", ())):
+        status, x = stability._highs_solve(
+            A, row_lo, lower, upper, cost, time_limit, method, out=out,
+            row_upper=row_up,
+            options=(("primal_feasibility_tolerance", 1e-10),) + options)
+        if status != "Iteration limit reached":
+            break
+    if status != "Optimal":
+        raise stability.StabilityError(f"settle: HiGHS could not solve a descent step: status "
+                                       f"{status!r}; the packing is not known to be stable")
+    u = (x[:nu] * bnd).reshape(n, dof)
+    gain = -float(u[:, 1] @ weight) - float(s[fr] @ (x[nu:] * fs))
+    N = np.abs(out["row_dual"][:m]) * K / (RHO * sc)
+    return u[:, :2], gain / (K * n), (i, j, N)
+
+
+def rest_supports(packing: Packing, res) -> tuple:
+    """Stop codes and supports that describe where each disk rests, from the contacts and forces
+    of a check: floor if it touches the floor; cradled on the two disks below it, one on each side,
+    that push it hardest; else against a wall, held by its hardest-pushing disk below; else
+    perched on the disk below that pushes it hardest (or, with none below, the hardest of all)."""
+    n = packing.n
+    c = packing.centers
+    i, j, N = res.i, res.j, res.N
+    code = np.full(n, _STOP_CODE["perched"], np.int8)
+    sup = np.full((n, 2), NO_SUPPORT, np.int64)
+    floor = np.zeros(n, bool)
+    floor[i[j == FLOOR]] = True
+    wall = np.full(n, NO_SUPPORT, np.int64)
+    wall[i[j == LEFT_WALL]] = LEFT_WALL
+    wall[i[j == RIGHT_WALL]] = RIGHT_WALL
+    pair = j >= 0
+    a, b, f = np.concatenate([i[pair], j[pair]]), np.concatenate([j[pair], i[pair]]), \
+        np.concatenate([N[pair], N[pair]])
+    below = c[b, 1] < c[a, 1]
+    left, right = below & (c[b, 0] <= c[a, 0]), below & (c[b, 0] >= c[a, 0])
+
+    def hardest(mask):
+        best = np.full(n, NO_SUPPORT, np.int64)
+        sel = np.flatnonzero(mask)
+        order = sel[np.lexsort((-f[sel], a[sel]))]  # per disk, largest force first
+        first = np.ones(order.size, bool)
+        first[1:] = a[order][1:] != a[order][:-1]
+        best[a[order][first]] = b[order][first]
+        return best
+
+    lo, hi, any_below, any_at_all = hardest(left), hardest(right), hardest(below), \
+        hardest(np.ones(a.size, bool))
+    cradled = (lo >= 0) & (hi >= 0) & (lo != hi)
+    on_wall = ~cradled & (wall != NO_SUPPORT) & (any_below >= 0)
+    perched = ~cradled & ~on_wall
+    code[cradled], sup[cradled, 0], sup[cradled, 1] = _STOP_CODE["cradled"], lo[cradled], hi[cradled]
+    code[on_wall], sup[on_wall, 0], sup[on_wall, 1] = _STOP_CODE["wall"], any_below[on_wall], wall[on_wall]
+    sup[perched, 0] = np.where(any_below[perched] >= 0, any_below[perched], any_at_all[perched])
+    # (a disk with no disk contact at all keeps NO_SUPPORT: only an unstable packing has one)
+    code[floor], sup[floor, 0], sup[floor, 1] = _STOP_CODE["floor"], FLOOR, NO_SUPPORT
+    return code, sup
+
+
+def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: float, record):
+    """Descent steps from ``packing`` (``res``: its check) until a check proves it stable.
+    ``record(res, moved, steps)`` is called after every check with the disks moved and the steps
+    taken since the one before. Returns (packing, check, stop reason): "stable", "max_steps" or
+    "time_limit"."""
+    r = packing.radii
+    weight = packing.gs * np.pi * r**2
+    mu = float(np.tan(packing.theta))
+    c = packing.centers.copy()
+    forces = (res.i, res.j, res.N)
+    moved = np.zeros(packing.n, bool)
+    current, since = packing, 0
+
+    def checked():
+        nonlocal current, res, since
+        trial = Packing(c, r, current.stop_code, current.supports, packing.params, packing.draws)
+        res = stability.check(trial, rotation=rotation,
+                              time_limit=max(deadline - time.perf_counter(), 1e-3))
+        code, sup = rest_supports(trial, res)
+        current = Packing(c, r, code, sup, packing.params, packing.draws)
+        record(res, int(moved.sum()), since)
+        moved[:] = False
+        since = 0
+        return res.stable
+
+    for _ in range(max_steps):
+        left = deadline - time.perf_counter()
+        if left <= 0:  # the packing as last checked
+            return current, res, "time_limit"
+        u, gain, forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
+                               packing.cohesion, forces, left)
+        c = c + u
+        moved |= np.abs(u).max(axis=1) > 1e-12 * r
+        since += 1
+        if (gain < GAIN_TOL or since >= CHECK_EVERY) and checked():
+            return current, res, "stable"
+    if since and checked():
+        return current, res, "stable"
+    return current, res, "max_steps"

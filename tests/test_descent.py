@@ -1,0 +1,120 @@
+"""Settling's descent (granpack._descent): each step keeps every disk out of every other and out
+of the floor and walls, never raises the potential energy, leaves a packing that already stands
+where it is, and settle ends with a clear stop reason. Geometry is checked here by brute force
+from the centres and radii, not with the package's candidate search."""
+import numpy as np
+import pytest
+
+import granpack
+from granpack import _descent, stability
+from granpack.oracle import stability as oracle
+from granpack.settle import settle
+from helpers import random_scene
+
+
+def brute_gaps(c, r, width, walls):
+    """The smallest relative gap over every pair and every boundary."""
+    d = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1))
+    gap = (d - (r[:, None] + r[None, :])) / (r[:, None] + r[None, :])
+    np.fill_diagonal(gap, np.inf)
+    worst = min(gap.min(), ((c[:, 1] - r) / r).min())
+    if walls:
+        worst = min(worst, ((c[:, 0] - r) / r).min(), ((width - c[:, 0] - r) / r).min())
+    return worst
+
+
+def run_steps(p, rotation, k):
+    r, c = p.radii, p.centers.copy()
+    w = p.gs * np.pi * r**2
+    res = stability.check(p, rotation=rotation)
+    forces = (res.i, res.j, res.N)
+    energies, gains = [float(w @ c[:, 1])], []
+    for _ in range(k):
+        u, gain, forces = _descent.step(c, r, p.width, p.walls, w, rotation,
+                                        float(np.tan(p.theta)), p.cohesion, forces, 60.0)
+        assert np.abs(u).max(initial=0.0) <= _descent.RHO * r.max() * (1 + 1e-9)
+        c = c + u
+        assert brute_gaps(c, r, p.width, p.walls) >= -1e-9
+        energies.append(float(w @ c[:, 1]))
+        gains.append(gain)
+    return c, np.array(energies), np.array(gains)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_steps_never_overlap_and_never_raise_the_weight(seed):
+    rng = np.random.default_rng(seed)
+    r, x, kw = random_scene(rng, 40)
+    p = granpack.deposit(r, x, **kw)
+    for rotation in ("locked", "free"):
+        _, energy, gain = run_steps(p, rotation, 6)
+        # each step's gain is the weight's work minus dissipation: the weight does at least it
+        assert np.all(np.diff(energy) <= 1e-12 * abs(energy[0]) + 1e-15), (kw, rotation, energy)
+        assert np.all(gain >= -1e-12)
+
+
+def test_a_stable_packing_does_not_move():
+    """Two disks on the floor between the walls and one in their cradle: stable (frictionless,
+    by the oracle). No step moves any disk: the small cost of moving keeps zero-work motions
+    (turning, with rotation free) still."""
+    r = 0.1
+    c = [(r, r), (3 * r, r), (2 * r, r + np.sqrt(3) * r)]
+    p = granpack.Packing(c, [r] * 3, [0, 0, 3], [[-1, -4], [-1, -4], [0, 1]],
+                         dict(width=4 * r, theta=0.0, cohesion=0.0, gs=1.0, walls=True, n=3))
+    assert oracle.check(p, "free")[0]
+    c2, energy, gain = run_steps(p, "free", 2)
+    assert np.array_equal(c2, p.centers) and np.all(gain == 0.0)
+
+
+def test_a_disk_in_the_air_falls_a_full_step_and_lands_exactly():
+    r = 0.1
+    p = granpack.Packing([(0.5, r + 0.35 * r)], [r], [0], [[-1, -4]],
+                         dict(width=1.0, theta=0.3, cohesion=0.0, gs=1.0, walls=True, n=1))
+    c, energy, _ = run_steps(p, "locked", 4)
+    # (a sideways slide does no work: the LP may make it, within the step)
+    assert c[0, 1] == pytest.approx(r, abs=1e-12) and abs(c[0, 0] - 0.5) <= 4 * 0.1 * r + 1e-12
+    # 0.35 r of fall in steps of RHO r each: three full steps and a last one of 0.05 r
+    assert np.allclose(-np.diff(energy) / (np.pi * r**2), [0.1 * r] * 3 + [0.05 * r], atol=1e-12)
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_a_cohesive_frictionless_box_settles(rotation):
+    p = granpack.pack(150, "S", theta=0.0, cohesion=0.05, seed=3)
+    q, rec = settle(p, rotation=rotation)
+    assert rec.converged and oracle.check(q, rotation)[0], rec
+
+
+def test_an_open_frictionless_floor_says_no_stable_heap():
+    p = granpack.pack(60, "S", theta=0.0, walls=False, seed=3)
+    q, rec = settle(p, rotation="free", max_rounds=5)
+    assert rec.stop_reason == "no_stable_heap" and not rec.converged
+    assert rec.steps.sum() == 0
+
+
+def test_max_steps_and_time_limit():
+    p = granpack.pack(200, "S", theta=0.0, seed=1)
+    with pytest.raises(ValueError, match="max_steps"):
+        settle(p, max_steps=0)
+    q, rec = settle(p, max_rounds=2, max_steps=3)
+    assert rec.stop_reason == "max_steps" and not rec.converged
+    assert rec.steps.sum() == 3 and rec.summary()["steps_total"] == 3
+    import time
+
+    slow = lambda k, row: time.sleep(0.6)  # noqa: E731  (a round that outlasts the limit)
+    with pytest.raises(stability.StabilityError, match="time_limit") as err:
+        settle(p, max_rounds=5, time_limit=0.5, progress=slow)
+    assert err.value.record.rounds == 1 and err.value.packing.n == p.n
+    assert not err.value.record.converged
+
+
+def test_a_frictional_box_the_rounds_leave_unstable_ends_stable():
+    """pack(120, "S", r_max=0.06, theta=0.4, seed=17), rotation free: the rounds stall at
+    unbalanced 5.1e-3 (measured); the descent, with Tresca thresholds from the contacts' normal
+    forces, ends it stable by the independent oracle."""
+    from test_settle import assert_settled_geometry
+
+    p = granpack.pack(120, "S", r_max=0.06, theta=0.4, seed=17)
+    q, rec = settle(p, rotation="free", max_rounds=40)
+    assert rec.converged and rec.steps.sum() > 0, rec
+    assert oracle.check(q, "free")[0]
+    assert_settled_geometry(q)
+    assert rec.final.certificate.ok
