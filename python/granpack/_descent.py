@@ -149,7 +149,7 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
     # The dual simplex is the fastest here (0.03-0.5 s a step at 300 disks), but on a degenerate
     # step it can pivot for minutes (10^6 pivots, measured with split variables): past a pivot
     # budget the interior point with crossover decides instead.
-    for method, options in (("simplex", (("simplex_iteration_limit", 20 * (nrow + nu + mf)),)),
+    for method, options in (("simplex", (("simplex_iteration_limit", 5 * (nrow + nu + mf)),)),
                             ("ipm", ())):
         status, x = stability._highs_solve(
             A, row_lo, lower, upper, cost, time_limit, method, out=out,
