@@ -2,28 +2,31 @@
 linear program that only lowers the potential energy, run until ``stability.check`` proves the
 packing stable.
 
-One step, with every disk free to move by at most ``rho`` of its radius in x, y (and in its rim
+One step, with every disk free to move by at most RHO of its radius in x, y (and in its rim
 turn ``w = omega r`` with rotation "free"):
 
     minimise   sum_i W_i dy_i  +  sum_k s_k |dt_k|
-    subject to g_k + n_k . (u_j - u_i) >= 0           for every pair k within the skin,
+    subject to g_k + n_k . (u_j - u_i) >= 0           for every pair k within SKIN,
 
 where ``g_k`` is the pair's gap, ``n_k`` the unit normal from i to j (into the floor or wall),
 ``dt_k = t_k . (u_i - u_j) + w_i + w_j`` the slip at the contact (t = (-n_y, n_x)) and
 ``s_k = mu N_k + C`` a Tresca threshold: the contact's friction with its normal force N_k taken
-from the previous check, plus the cohesion, on pairs that touch (zero on open pairs).
+from the previous step's LP (its duals; for the first step, the forces of the rounds' last check),
+plus the cohesion, on pairs that touch (zero on open pairs).
 
 - The constraint is the pair's distance linearised, and the distance is a convex function of the
   centres, so a step that satisfies it never makes two disks overlap (only the LP's own tolerance,
-  1e-10 of rho (r_i + r_j), can): no step needs to be undone. Every pair nearer than ``skin``
-  (r_i + r_j) is in the LP, and no pair can close more than 2 sqrt(2) rho r_max in one step.
+  1e-10 of rho (r_i + r_j), can): no step needs to be undone. Every pair nearer than SKIN
+  (r_i + r_j) is in the LP, and no pair can close more than sqrt(2) rho (r_i + r_j) in one step
+  (each disk moves at most sqrt(2) rho of its own radius), nor a disk and a boundary rho r_i.
 - The objective is the weight's work plus what friction and cohesion dissipate, so a step is
   taken only where the load does more work than the contacts can absorb. u = 0 is feasible; the
   optimum is 0 exactly when no such motion exists, which (with s_k = mu N_k + C at the same N as
   the check's forces) is the stability of SPEC 7.1. With theta = 0 the thresholds are the
   cohesion alone and the descent is an exact sequential-LP minimisation of the potential energy
-  under non-overlap (and cohesive dissipation); with friction, the thresholds come from the last
-  check's normal forces (a fixed point on N: Coulomb's law is not convex, Tresca's is).
+  under non-overlap (and cohesive dissipation); with friction, the thresholds come from the
+  normal forces of the step before (a fixed point on N: Coulomb's law is not convex, Tresca's
+  is), and the check, with Coulomb's law, decides.
 - Sliding does not dilate: the same LP with Coulomb's cone as the constraint (associated flow,
   the dual of the stability LP) opens every sliding contact by mu |dt| and the disks hop (measured
   on pack(300, "S", theta=0.2, seed=2), rotation free: 200 steps, unbalanced 0.9 at the end,
