@@ -30,7 +30,8 @@ plus the cohesion, on pairs that touch (zero on open pairs).
 - Sliding does not dilate: the same LP with Coulomb's cone as the constraint (associated flow,
   the dual of the stability LP) opens every sliding contact by mu |dt| and the disks hop (measured
   on pack(300, "S", theta=0.2, seed=2), rotation free: 200 steps, unbalanced 0.9 at the end,
-  against 112 steps to a stable packing here).
+  against 112 steps to a stable packing with these thresholds, in a first version with the
+  step's box as bounds).
 - Every CHECK_EVERY steps, and whenever a step gains less than GAIN_TOL of the weight's work
   over a full step, ``stability.check`` runs on the packing as it stands; it decides the end.
 """

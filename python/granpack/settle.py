@@ -252,7 +252,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     current, reason = packing, "stable"
     before = np.full_like(packing.centers, np.nan)
     depth = np.zeros(packing.n, np.int64)
-    cycled = np.zeros(packing.n, bool)  # unstable in a repeated state
+    cycled = np.zeros(packing.n, bool)  # unstable in a repeated state (_stuck_depth marks it)
     seen: dict = {}  # (unstable set, their centres) -> their depths then
     for k in range(1, max_rounds + 1):
         if res.stable:
@@ -274,8 +274,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
             seeds = np.union1d(seeds, frontier)
         over = depth[unst] > _MAX_DEPTH
         if over.any() or time.perf_counter() - t0 > time_limit:
-            reason = "cycle" if cycled[unst[over]].any() else "stalled"
-            break
+            break  # stuck, or cycling: the descent takes over
         # Where a floor disk slides: its own drive, else its wedge.
         floor = np.zeros(current.n, bool)
         floor[res.i[res.j == FLOOR]] = True
@@ -310,8 +309,6 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0, 0))
         if progress is not None:
             progress(k, dict(zip(_ROW_KEYS, rows[-1])))
-    else:
-        reason = "stable" if res.stable else "max_rounds"
     if not res.stable and not current.walls and current.theta == 0 and current.cohesion == 0:
         reason = "no_stable_heap"  # only a single layer stands: the rounds' state is returned
     elif not res.stable:
@@ -326,7 +323,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     record = _record(rows, res, reason, rotation)
     if reason == "time_limit":
         err = stability.StabilityError(
-            f"settle: not stable within time_limit={time_limit} s: {record.rounds} rounds "
+            f"settle: not stable within time_limit={time_limit} s: {record.rounds} checks "
             f"({int(record.steps.sum())} descent steps), unbalanced {record.unbalanced[0]:.3g} -> "
             f"{record.unbalanced[-1]:.3g}; the packing and record so far are the error's "
             "packing and record attributes")
