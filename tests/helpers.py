@@ -1,8 +1,14 @@
 """Test helpers: random deposition scenes, and the invariant checks of SPEC section 3."""
+import ctypes
 import math
+import platform
+import sys
 import time
+from importlib import metadata
 
 import numpy as np
+import pytest
+
 import granpack
 from granpack.packing import Packing
 
@@ -155,3 +161,22 @@ def sigint_default():
     if sys.platform == "win32":
         return {}
     return {"preexec_fn": lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)}
+
+
+def lammps_instance():
+    """A LAMMPS instance from the PyPI `lammps` wheel, its libmpi from the `mpich` wheel."""
+    try:
+        for f in metadata.files("mpich") or []:
+            if f.name == "libmpi.so.12":
+                ctypes.CDLL(str(f.locate()), mode=ctypes.RTLD_GLOBAL)
+    except metadata.PackageNotFoundError:
+        pass
+    try:
+        from lammps import lammps
+        return lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    except (ImportError, OSError) as e:
+        # [test] installs the lammps and mpich wheels on Linux x86-64: there a missing LAMMPS
+        # is a failure, not a skip; elsewhere no wheel exists
+        if sys.platform == "linux" and platform.machine() == "x86_64":
+            pytest.fail(f"LAMMPS from the [test] extra cannot be imported ({e})")
+        pytest.skip(f"no LAMMPS wheel for this platform ({e}); pip install lammps mpich")

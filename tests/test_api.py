@@ -181,3 +181,27 @@ def test_ctrl_c_stops_a_long_deposit():
     child.send_signal(signal.SIGINT)
     out, _ = child.communicate(timeout=120)
     assert out.strip() == "interrupted"
+
+
+def test_submodules_are_one_attribute_away_and_load_on_first_use(tmp_path):
+    """PEP 562: after a plain ``import granpack`` every public submodule is an attribute; the
+    heavy ones (matplotlib, dask) load only when used."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, granpack\n"
+        "heavy = ('matplotlib', 'dask', 'granpack.plot', 'granpack.sweep', 'granpack.io', 'granpack.measure')\n"
+        "assert not [m for m in heavy if m in sys.modules], [m for m in heavy if m in sys.modules]\n"
+        "p = granpack.pack(60, 'S', seed=1)\n"
+        "assert granpack.measure.void_ratio(p)['e'] > 0 and 'granpack.measure' in sys.modules\n"
+        "for name in ('measure', 'frame', 'loads', 'stability', 'export', 'gradation', 'contacts',\n"
+        "             'plot', 'sweep', 'io', 'scene', 'reproduce', 'oracle'):\n"
+        "    assert getattr(granpack, name).__name__ == 'granpack.' + name, name\n"
+        "    assert name in dir(granpack)\n"
+        "assert 'matplotlib' not in sys.modules and 'dask' not in sys.modules\n"
+        "granpack.plot.save(granpack.plot.packing_figure(p), sys.argv[1])\n"
+        "assert 'matplotlib' in sys.modules\n"
+        "try:\n    granpack.nonesuch\nexcept AttributeError as e:\n    assert 'nonesuch' in str(e)\n"
+        "else:\n    raise SystemExit('no AttributeError')\n")
+    subprocess.run([sys.executable, "-c", code, str(tmp_path / "p.png")], check=True)

@@ -106,7 +106,7 @@ PACKING_OK = ("c = [[0.3, 0.1], [0.3, 0.3], [0.1, 0.5]]; r = [0.1, 0.1, 0.1]; s 
 PACKING_BAD = [
     ("c[1][1] = math.nan", r"centers\[1\] must be finite"), ("c[2][0] = -math.inf", r"centers\[2\] must be finite"),
     ("r[0] = -1", r"radii\[0\] must be positive"), ("r[2] = 0.0", r"radii\[2\]"), ("r[1] = math.nan", r"radii\[1\]"),
-    ("s[1] = 258", r"stop_code\[1\] = 258 is outside"), ("s[1] = 4", r"stop_code\[1\] = 4 is not a stop code"),
+    ("s[1] = 258", r"stop_code\[1\] = 258 is outside"), ("s[1] = 5", r"stop_code\[1\] = 5 is not a stop code"),
     ("s[0] = -1", r"stop_code\[0\] = -1"), ("s = np.array(s, np.uint64) + 2**63", r"stop_code\[0\]"),
     ("u[1][0] = 1", r"supports\[1, 0\] = 1 points at nothing"), ("u[2][1] = 99", r"supports\[2, 1\] = 99"),
     ("u[0][1] = -5", r"supports\[0, 1\] = -5"), ("u[2][1] = 2**62", r"supports\[2, 1\]"),

@@ -1,18 +1,15 @@
 """Export: LAMMPS data files read by a real LAMMPS, VTK read back by meshio, plain text and
 extended XYZ read back; the command line and the scene's [export] table."""
-import ctypes
 import dataclasses
 import json
 import math
-import platform
-import sys
-from importlib import metadata
 
 import numpy as np
 import pytest
 
 import granpack
 from granpack import cli, export, frame, loads
+from helpers import lammps_instance as _lammps
 
 
 @pytest.fixture(scope="module")
@@ -21,25 +18,6 @@ def packings():
             "G": granpack.pack(300, "G", r_max=0.03, seed=1),
             "heap": granpack.pack(400, "S", r_max=0.01, theta=0.4, walls=False,
                                   drop_window=(0.45, 0.55), seed=2)}
-
-
-def _lammps():
-    """A LAMMPS instance from the PyPI `lammps` wheel, its libmpi from the `mpich` wheel."""
-    try:
-        for f in metadata.files("mpich") or []:
-            if f.name == "libmpi.so.12":
-                ctypes.CDLL(str(f.locate()), mode=ctypes.RTLD_GLOBAL)
-    except metadata.PackageNotFoundError:
-        pass
-    try:
-        from lammps import lammps
-        return lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    except (ImportError, OSError) as e:
-        # [test] installs the lammps and mpich wheels on Linux x86-64: there a missing LAMMPS
-        # is a failure, not a skip; elsewhere no wheel exists
-        if sys.platform == "linux" and platform.machine() == "x86_64":
-            pytest.fail(f"LAMMPS from the [test] extra cannot be imported ({e})")
-        pytest.skip(f"no LAMMPS wheel for this platform ({e}); pip install lammps mpich")
 
 
 @pytest.mark.parametrize("name", ["M", "G", "heap"])
@@ -220,7 +198,7 @@ def test_scene_export_table(tmp_path):
     for name in ("packing.data", "packing.vtu", "packing.xyz", "packing.txt"):
         assert (out / name).stat().st_size > 0
     d = export.read_lammps(out / "packing.data")
-    assert d["n_types"] == 4
+    assert d["n_types"] == len(granpack.STOP_REASONS)  # one per stop reason
     import meshio
     m = meshio.read(out / "packing.vtu")
     assert "N" in m.cell_data  # the frame ran, so the lines carry its forces

@@ -48,7 +48,7 @@ def test_a_good_hand_made_packing():
     (dict(radii=[0.1, 0.1, 0.0]), r"radii\[2\] must be positive"),
     (dict(radii=[math.nan, 0.1, 0.1]), r"radii\[0\] must be positive and finite, got nan"),
     (dict(radii=[0.1, 0.1, math.inf]), r"radii\[2\] must be positive and finite, got inf"),
-    (dict(stop_code=[0, 4, 1]), r"stop_code\[1\] = 4 is not a stop code"),
+    (dict(stop_code=[0, 5, 1]), r"stop_code\[1\] = 5 is not a stop code"),
     (dict(stop_code=[0, 2, 258]), r"stop_code\[2\] = 258 is outside \[-128, 127\]"),
     (dict(stop_code=[-1, 2, 1]), r"stop_code\[0\] = -1 is not a stop code"),
     (dict(stop_code=[0, 2.5, 1]), "stop_code must hold integers"),

@@ -100,7 +100,7 @@ def test_packing_figure_boundaries_window_palette(case):
     assert len(win) == 1 and win[0].get_bbox().bounds == (0.1, 0.0, 0.8, 0.5)
     assert "measuring window" in _legend_texts(fig)
     okabe_ito = {"#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#BBBBBB"}
-    assert set(plot.STOP_COLORS.values()) <= okabe_ito and len(set(plot.STOP_COLORS.values())) == 4
+    assert set(plot.STOP_COLORS.values()) <= okabe_ito and len(set(plot.STOP_COLORS.values())) == len(granpack.STOP_REASONS)
 
 
 def test_gradation_rose_heap_figures(case):

@@ -534,3 +534,42 @@ def test_stuck_depth_counts_rounds_without_moving_and_repeated_states():
     _stuck_depth(depth, np.array([2, 3]), c3, c2, seen, cycled)
     _stuck_depth(depth, np.array([2, 3]), c2, c3, seen, cycled)
     assert depth[2:].tolist() == [2, 2]
+
+
+def test_a_check_cut_short_by_the_time_limit_ends_settle_with_what_it_had(monkeypatch):
+    """A round's check that runs past the time limit (HiGHS stops it) ends settle with a
+    StabilityError carrying the packing and record as last checked; a check that fails for
+    another reason carries them too."""
+    import time
+
+    from granpack import stability
+
+    p = granpack.pack(200, "S", theta=0.2, seed=4)
+    real = stability.check
+    calls = []
+
+    def slow(packing, **kw):
+        calls.append(kw.get("time_limit"))
+        if len(calls) == 2:  # the first round's check: past the limit, as HiGHS would stop
+            time.sleep(kw["time_limit"] + 0.01)
+            raise stability.StabilityError("HiGHS could not decide the stability LP: status "
+                                           "'Time limit reached'")
+        return real(packing, **kw)
+
+    monkeypatch.setattr(stability, "check", slow)
+    with pytest.raises(stability.StabilityError, match="not stable within time_limit=2") as e:
+        settle(p, time_limit=2)
+    assert e.value.packing == p and e.value.record.rounds == 0
+    assert calls[1] < 2  # the round's check had only what was left of the limit
+    calls.clear()
+
+    def broken(packing, **kw):
+        calls.append(1)
+        if len(calls) == 2:
+            raise stability.StabilityError("HiGHS could not solve the slack LP: status 'Unknown'")
+        return real(packing, **kw)
+
+    monkeypatch.setattr(stability, "check", broken)
+    with pytest.raises(stability.StabilityError, match="Unknown") as e:
+        settle(p, time_limit=600)
+    assert e.value.packing == p and e.value.record.stop_reason == "error"

@@ -206,7 +206,7 @@ def test_an_unverified_interior_point_is_not_trusted(monkeypatch):
         return status, x
 
     monkeypatch.setattr(stability, "_highs_solve", corrupt)
-    res = stability.check(p)
+    res = stability.check(p, method="lp")  # "auto" proves this one without an LP (splitting)
     assert calls[0] == ("ipm", False) and len(calls) >= 2, calls  # the fallback ran
     assert res.stable and res.residual <= 1e-9
     assert "feasibility_ipm_unverified" in res.timings

@@ -4,6 +4,7 @@
 
 #include "arrays.hpp"
 #include "granpack/certify.hpp"
+#include "granpack/feasibility.hpp"
 
 namespace py = pybind11;
 using namespace granpack_bind;
@@ -73,9 +74,49 @@ py::tuple project_forces(const In<double>& radii, const In<double>& weight, cons
   return py::make_tuple(to_numpy(N), to_numpy(T), rep.worst, rep.iterations);
 }
 
+py::tuple find_feasible(const In<int64_t>& indptr, const In<int64_t>& indices,
+                        const In<double>& values, int64_t rows, const In<double>& b,
+                        const In<double>& lo, const In<double>& hi, int max_iter, double tol,
+                        double relax, int patience, int memory) {
+  const auto cols = static_cast<size_t>(lo.size());
+  if (rows < 0 || static_cast<size_t>(b.size()) != static_cast<size_t>(rows))
+    throw std::invalid_argument("b must have one entry per row");
+  if (static_cast<size_t>(hi.size()) != cols || static_cast<size_t>(indptr.size()) != cols + 1)
+    throw std::invalid_argument("lo, hi and indptr must match the columns");
+  if (indices.size() != values.size() || indptr.data()[cols] != indices.size())
+    throw std::invalid_argument("indices and values must hold indptr[-1] entries");
+  std::vector<double> x(cols);
+  const py::object none = py::none();
+  ProgressHook hook(none);
+  granpack::FeasibilityReport rep;
+  {
+    py::gil_scoped_release release;
+    rep = granpack::find_feasible(static_cast<size_t>(rows), cols, indptr.data(), indices.data(),
+                                  values.data(), b.data(), lo.data(), hi.data(), x.data(),
+                                  max_iter, tol, relax, patience, memory,
+                                  [&hook] { return !hook(0); });
+  }
+  hook.check();
+  static const char* names[] = {"converged", "stalled", "max_iter", "interrupted", "singular"};
+  py::dict report;
+  report["status"] = names[static_cast<int>(rep.status)];
+  report["iterations"] = rep.iterations;
+  report["accelerated"] = rep.accelerated;
+  report["residual"] = rep.residual;
+  report["history"] = to_numpy(rep.history);
+  report["factor_s"] = rep.factor_seconds;
+  report["iterate_s"] = rep.iterate_seconds;
+  return py::make_tuple(to_numpy(x), report);
+}
+
 }  // namespace
 
 void bind_certify(py::module_& m) {
+  m.def("find_feasible", &find_feasible, py::arg("indptr"), py::arg("indices"), py::arg("values"),
+        py::arg("rows"), py::arg("b"), py::arg("lo"), py::arg("hi"), py::arg("max_iter"),
+        py::arg("tol"), py::arg("relax"), py::arg("patience"), py::arg("memory") = 0,
+        "Douglas-Rachford splitting for a point of {A x = b, lo <= x <= hi} "
+        "(granpack/feasibility.hpp): returns (x, report).");
   m.def("place_on_supports", &place_on_supports, py::arg("centres"), py::arg("radii"),
         py::arg("width"), py::arg("walls"), py::arg("ci"), py::arg("cj"), py::arg("N"),
         py::arg("max_move") = 0.05,

@@ -238,17 +238,22 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
         since = 0
         return res.stable
 
-    for _ in range(max_steps):
-        left = deadline - time.perf_counter()
-        if left <= 0:  # the packing as last checked
-            return current, res, "time_limit"
-        u, gain, forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
-                               packing.cohesion, forces, left)
-        c = c + u
-        moved |= np.abs(u).max(axis=1) > 1e-12 * r
-        since += 1
-        if (gain < GAIN_TOL or since >= CHECK_EVERY) and checked():
+    try:
+        for _ in range(max_steps):
+            left = deadline - time.perf_counter()
+            if left <= 0:  # the packing as last checked
+                return current, res, "time_limit"
+            u, gain, forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
+                                   packing.cohesion, forces, left)
+            c = c + u
+            moved |= np.abs(u).max(axis=1) > 1e-12 * r
+            since += 1
+            if (gain < GAIN_TOL or since >= CHECK_EVERY) and checked():
+                return current, res, "stable"
+        if since and checked():
             return current, res, "stable"
-    if since and checked():
-        return current, res, "stable"
+    except stability.StabilityError:
+        if time.perf_counter() >= deadline:  # a solve cut short by the deadline
+            return current, res, "time_limit"
+        raise
     return current, res, "max_steps"

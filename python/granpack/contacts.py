@@ -56,3 +56,23 @@ def find(packing, rel_tol: float | None = None) -> Contacts:
     i, j, nx, ny, gap = _core.find_contacts(packing.centers, packing.radii, packing.width,
                                             packing.walls, rel_tol)
     return Contacts(i, j, np.column_stack([nx, ny]), gap)
+
+
+_PARTNER = {_core.FLOOR: "the floor", _core.LEFT_WALL: "the left wall", _core.RIGHT_WALL: "the right wall"}
+
+
+def refuse_overlaps(packing, contacts: Contacts, tol: float, who: str) -> None:
+    """ValueError naming the largest overlap when it exceeds ``tol`` of r_i + r_j (of r_i against
+    the floor or a wall); ``who`` says which call refuses."""
+    if not len(contacts):
+        return
+    r = packing.radii
+    scale = np.where(contacts.j >= 0, r[contacts.i] + r[np.maximum(contacts.j, 0)], r[contacts.i])
+    over = -contacts.gap / scale
+    k = int(np.argmax(over))
+    if over[k] > tol:
+        j = int(contacts.j[k])
+        what = f"disk {j}" if j >= 0 else _PARTNER[j]
+        raise ValueError(f"{who}: disk {int(contacts.i[k])} overlaps {what} by "
+                         f"{float(-contacts.gap[k]):.3g} ({float(over[k]):.3g} of the radii), the "
+                         f"largest overlap; allowed: {tol:.3g} of the radii")

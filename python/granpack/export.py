@@ -119,39 +119,12 @@ def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
 
 
 def read_lammps(path) -> dict:
-    """A data file written by ``lammps`` (or any ``atom_style sphere`` file without other
-    sections): ids, types, diameter, density, positions (N, 3), box {xlo..zhi}, n_types."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"path {str(path)!r} is not a file")
-    lines = [ln.split("#", 1)[0].strip() for ln in path.read_text().splitlines()]
-    out = {"box": {}}
-    k = 1
-    n = None
-    while k < len(lines):
-        ln = lines[k]
-        k += 1
-        if not ln:
-            continue
-        if ln.endswith(" atoms"):
-            n = int(ln.split()[0])
-        elif ln.endswith("atom types"):
-            out["n_types"] = int(ln.split()[0])
-        elif re.search(r"[xyz]lo [xyz]hi$", ln):
-            lo, hi, name, _ = ln.split()
-            out["box"][name] = float(lo)
-            out["box"][name[0] + "hi"] = float(hi)
-        elif ln == "Atoms":
-            break
-    if n is None:
-        raise ValueError(f"{path}: no 'atoms' count in the header")
-    rows = [ln.split() for ln in lines[k:] if ln][:n]
-    a = np.array(rows, dtype=np.float64).reshape(-1, 7) if rows else np.zeros((0, 7))
-    if a.shape[0] != n:
-        raise ValueError(f"{path}: header says {n} atoms, the Atoms section has {a.shape[0]}")
-    out.update(ids=a[:, 0].astype(np.int64), types=a[:, 1].astype(np.int64), diameter=a[:, 2],
-               density=a[:, 3], positions=a[:, 4:7])
-    return out
+    """A data file written by ``lammps`` (or any ``atom_style sphere`` file): ids, types,
+    diameter, density, positions (N, 3), image, box {xlo..zhi}, n_types (granpack.io's
+    ``lammps_data_arrays``; ``granpack.io.read_lammps_data`` gives a Packing)."""
+    from .io import lammps_data_arrays
+
+    return lammps_data_arrays(path)
 
 
 # -- plain text (YADE / LIGGGHTS / MercuryDPM) and extended XYZ (OVITO) -------------------------
@@ -167,10 +140,10 @@ def text(p: Packing, path) -> Path:
 
 
 def read_text(path) -> np.ndarray:
-    """(N, 4) array of x, y, z, r."""
-    with open(path) as fh:
-        rows = [ln.split() for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
-    return np.array(rows, dtype=np.float64).reshape(-1, 4)
+    """(N, 4) array of x, y, z, r (granpack.io's ``text_rows``)."""
+    from .io import text_rows
+
+    return text_rows(path)
 
 
 def xyz(p: Packing, path, *, types="size") -> Path:
@@ -192,22 +165,12 @@ def xyz(p: Packing, path, *, types="size") -> Path:
 
 
 def read_xyz(path) -> dict:
-    """The columns of an extended XYZ frame by their Properties names, and the Lattice."""
-    with open(path) as fh:
-        n = int(fh.readline())
-        info = fh.readline()
-        rows = [fh.readline().split() for _ in range(n)]
-    spec = re.search(r"Properties=(\S+)", info).group(1).split(":")
-    lattice = np.array(re.search(r'Lattice="([^"]+)"', info).group(1).split(), float).reshape(3, 3)
-    out, col = {"lattice": lattice}, 0
-    for name, kind, width in zip(spec[::3], spec[1::3], spec[2::3]):
-        w = int(width)
-        cols = [r[col:col + w] for r in rows]
-        dtype = {"I": np.int64, "R": np.float64, "S": str}[kind]
-        a = np.array(cols, dtype=dtype).reshape(n, w)
-        out[name] = a[:, 0] if w == 1 else a
-        col += w
-    return out
+    """The columns of the first extended XYZ frame by their Properties names, and the Lattice
+    (granpack.io's ``xyz_frames``; ``granpack.io.read_xyz`` gives a Packing)."""
+    from .io import xyz_frames
+
+    f = xyz_frames(path)[0]
+    return dict(f["columns"], lattice=f["lattice"])
 
 
 # -- VTK (ParaView) ------------------------------------------------------------------------------

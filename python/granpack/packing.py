@@ -18,7 +18,9 @@ import numpy as np
 from . import _core, _files, _validate
 from .gradation import resolve
 
-STOP_REASONS = ("floor", "wall", "perched", "cradled")
+# "external": made elsewhere (Packing.from_arrays, granpack.io); its supports are unknown (-4)
+STOP_REASONS = ("floor", "wall", "perched", "cradled", "external")
+EXTERNAL = STOP_REASONS.index("external")
 FLOOR, LEFT_WALL, RIGHT_WALL, NO_SUPPORT = _core.FLOOR, _core.LEFT_WALL, _core.RIGHT_WALL, _core.NO_SUPPORT
 SUPPORT_NAMES = {FLOOR: "floor", LEFT_WALL: "left wall", RIGHT_WALL: "right wall", NO_SUPPORT: ""}
 
@@ -30,7 +32,8 @@ class Packing:
     ----------
     centers : (N, 2) float64
     radii : (N,) float64
-    stop : (N,) str -- how each disk stopped: "floor", "wall", "perched" or "cradled"
+    stop : (N,) str -- how each disk stopped: "floor", "wall", "perched" or "cradled"; "external"
+        for a packing made elsewhere (``from_arrays``, ``granpack.io``), whose supports are unknown
     supports : (N, 2) int64 -- what holds each disk: disk indices, or FLOOR (-1), LEFT_WALL (-2),
         RIGHT_WALL (-3); NO_SUPPORT (-4) fills the unused slot. floor: (FLOOR, -4) after a straight
         fall, (disk, FLOOR) after a slide; wall: (disk, wall); perched: (disk, -4); cradled: (disk, disk).
@@ -52,6 +55,41 @@ class Packing:
         _check_rows(self)
         for a in (self.centers, self.radii, self.stop_code, self.supports):
             a.setflags(write=False)
+
+    @classmethod
+    def from_arrays(cls, centers, radii, *, width, walls=True, periodic=False, theta=0.0,
+                    cohesion=0.0, gs=1.0, max_overlap=1e-9, source=None) -> "Packing":
+        """A packing from coordinates alone: a DEM run, an image, a lattice.
+
+        ``centers`` (N, 2) with the floor at y = 0 and, with ``walls``, the walls at x = 0 and
+        x = width. Every disk's stop reason is "external" and its supports are unknown
+        (NO_SUPPORT): measurements, contacts, the frame and ``stability.check`` need only the
+        geometry; ``settle`` reads supports off the forces of its first check. Refused with a
+        ValueError: NaN or infinite centres, radii that are not positive, and a disk that
+        overlaps another disk, the floor or a wall by more than ``max_overlap`` of the radii
+        (which also catches disks outside the box and disks with the same centre). A soft-contact
+        DEM packing overlaps by about its contacts' deformation (often 1e-4 to 1e-2 of r): raise
+        ``max_overlap`` to read it; ``stability.check`` still needs overlaps below 1e-9.
+        ``source`` (a string) is kept in ``params["source"]``. ``periodic=True`` is not
+        supported yet."""
+        if periodic is not False:
+            raise ValueError(f"periodic must be False (periodic boxes are not supported yet), "
+                             f"got {periodic!r}")
+        max_overlap = _validate.real("max_overlap", max_overlap, lo=0, hi=1)
+        if source is not None and not isinstance(source, str):
+            raise ValueError(f"source must be a string or None, got {type(source).__name__}")
+        r = _array("radii", radii, np.float64, 1)
+        c = _array("centers", centers, np.float64, 2, r.size)
+        params = {"width": width, "walls": walls, "theta": theta, "cohesion": cohesion, "gs": gs,
+                  "n": int(r.size), "source": source or "external"}
+        scene = check_scene(width, theta, cohesion, gs, walls)
+        p = cls(c, r, np.full(r.size, EXTERNAL, np.int8), np.full((r.size, 2), NO_SUPPORT, np.int64),
+                dict(params, **scene))
+        from .contacts import find, refuse_overlaps
+
+        refuse_overlaps(p, find(p, max(max_overlap, _core.CONTACT_TOLERANCE)), max_overlap,
+                        "Packing.from_arrays")
+        return p
 
     # -- scene -------------------------------------------------------------------------------
     width = property(lambda self: float(self.params["width"]))

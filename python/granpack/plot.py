@@ -13,7 +13,8 @@ from ._extras import need
 from .packing import STOP_REASONS, Packing, atomic_path
 
 # Okabe & Ito (2008): sky blue, bluish green, vermillion, grey
-STOP_COLORS = {"floor": "#56B4E9", "wall": "#009E73", "perched": "#D55E00", "cradled": "#BBBBBB"}
+STOP_COLORS = {"floor": "#56B4E9", "wall": "#009E73", "perched": "#D55E00", "cradled": "#BBBBBB",
+               "external": "#E69F00"}
 COMPRESSION, TENSION = "#D55E00", "#0072B2"        # vermillion solid, blue dashed
 SHEAR_POS, SHEAR_NEG = "#009E73", "#CC79A7"        # bluish green solid, reddish purple dashed
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")  # Okabe-Ito

@@ -82,7 +82,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _descent, _validate, stability
-from .packing import FLOOR, Packing
+from .packing import EXTERNAL, FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
 _DRIVE_TOL = 1e-9  # a horizontal drive below this fraction of a disk's weight does not slide it
@@ -247,7 +247,14 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to settle")
     t0 = time.perf_counter()
-    res = stability.check(packing, rotation=rotation, time_limit=time_limit)
+    try:
+        res = stability.check(packing, rotation=rotation, time_limit=time_limit)
+    except stability.StabilityError as e:
+        e.packing, e.record = packing, None  # not even the first check finished
+        raise
+    if (packing.stop_code == EXTERNAL).any():  # made elsewhere: what rests on what, from forces
+        packing = Packing(packing.centers, packing.radii, *_descent.rest_supports(packing, res),
+                          packing.params, packing.draws)
     rows = [(0, 0, res.unbalanced, res.stable, time.perf_counter() - t0, 0)]
     current, reason = packing, "stable"
     before = np.full_like(packing.centers, np.nan)
@@ -304,12 +311,25 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
             if not up.any():
                 break
             turn[up] = 0
-        current = Packing(centers, current.radii, stop, supports, current.params, current.draws)
-        res = stability.check(current, rotation=rotation, time_limit=time_limit, warm=res)
+        trial = Packing(centers, current.radii, stop, supports, current.params, current.draws)
+        left = time_limit - (time.perf_counter() - t0)
+        try:
+            if left <= 0:
+                raise stability.StabilityError("out of time")
+            res = stability.check(trial, rotation=rotation, time_limit=left, warm=res)
+        except stability.StabilityError as e:
+            if time.perf_counter() - t0 < time_limit:
+                e.packing, e.record = current, _record(rows, res, "error", rotation)
+                raise
+            reason = "time_limit"  # the round's check was cut short: as last checked
+            break
+        current = trial
         rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0, 0))
         if progress is not None:
             progress(k, dict(zip(_ROW_KEYS, rows[-1])))
-    if not res.stable and not current.walls and current.theta == 0 and current.cohesion == 0:
+    if reason == "time_limit":
+        pass
+    elif not res.stable and not current.walls and current.theta == 0 and current.cohesion == 0:
         reason = "no_stable_heap"  # only a single layer stands: the rounds' state is returned
     elif not res.stable:
         def record(check, moved, taken):

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _validate
+from .contacts import refuse_overlaps
 from .packing import Packing
 
 ROTATIONS = ("locked", "free")
@@ -159,16 +160,8 @@ def _certified(packing, c, f, rotation, N, T, scale):
 
 
 def _refuse_overlaps(packing, c) -> None:
-    scale = np.where(c.j >= 0, packing.radii[c.i] + packing.radii[np.maximum(c.j, 0)],
-                     packing.radii[c.i])
-    over = -c.gap / scale
-    if over.size and over.max() > _OVERLAP_TOL:
-        k = int(np.argmax(over))
-        what = f"disk {int(c.j[k])}" if c.j[k] >= 0 else {-1: "the floor", -2: "the left wall",
-                                                           -3: "the right wall"}[int(c.j[k])]
-        raise ValueError(f"packing: disk {int(c.i[k])} overlaps {what} by {float(-c.gap[k]):.3g} "
-                         f"({float(over[k]):.3g} of the radii), the largest overlap; check needs "
-                         "disks that touch but do not overlap")
+    refuse_overlaps(packing, c, _OVERLAP_TOL,
+                             "check needs disks that touch but do not overlap; packing")
 
 
 def assemble(packing, contacts, rotation: str):
@@ -466,6 +459,66 @@ def _verified(A, b, lower, upper, x):
     return x if np.abs(A @ x - b).max(initial=0.0) <= _FEAS_TOL else None
 
 
+METHODS = ("auto", "lp", "simplex", "ipm", "dual")
+_SPLIT_MAX_ITER = 3000  # Douglas-Rachford iterations at most ...
+_SPLIT_PATIENCE = 300   # ... stopping when the residual has not fallen tenfold over this many
+_SPLIT_TOL = 1e-8       # its residual (of each disk's load) before the forces are polished
+_SPLIT_MEMORY = 5       # Anderson acceleration over the last 5 steps (fewer iterations, measured:
+                        # bench/results/check-splitting.md)
+
+
+def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, weight, total,
+                         timings, t0):
+    """The fast route to a stable verdict: forces in their cones that balance every disk, found
+    by Douglas-Rachford splitting (``_core.find_feasible``), polished onto exact equilibrium and
+    verified. Returns the StabilityResult, or None when it proves nothing (unstable packings,
+    and stable ones it does not resolve): then the LP decides."""
+    from . import _core, certificate
+
+    t = time.perf_counter()
+    x, rep = _core.find_feasible(As.indptr.astype(np.int64), As.indices.astype(np.int64),
+                                 As.data, As.shape[0], b, lo, up, _SPLIT_MAX_ITER, _SPLIT_TOL,
+                                 1.0, _SPLIT_PATIENCE, _SPLIT_MEMORY)
+    timings["splitting"] = time.perf_counter() - t
+    timings["splitting_iterations"] = rep["iterations"]
+    if rep["status"] != "converged":
+        return None
+    m = len(c)
+    parts = x.reshape(len(cols), m) * wbar
+    N = np.maximum(sum(cn * q for (cn, _), q in zip(cols, parts)), 0.0)
+    T = sum(ct * q for (_, ct), q in zip(cols, parts))
+    v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
+    if not v.ok:
+        N, T, _, _ = _core.project_forces(
+            packing.radii, weight, np.ascontiguousarray(f), rotation == "free",
+            float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
+            np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, 20,
+            0.1 * certificate.TOLERANCE)
+        v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
+        if not v.ok:
+            timings["splitting_unverified"] = time.perf_counter() - t
+            return None
+    n, dof = packing.n, As.shape[0] // packing.n
+    net = f[:, :dof].copy()
+    if dof == 3:
+        net[:, 2] /= packing.radii
+    on_i = np.column_stack([-N * c.normal[:, 0] - T * c.normal[:, 1],
+                            -N * c.normal[:, 1] + T * c.normal[:, 0], T][:dof])
+    np.add.at(net, c.i, on_i)
+    d = c.j >= 0
+    on_j = on_i[d].copy()
+    on_j[:, :2] *= -1
+    np.add.at(net, c.j[d], on_j)
+    timings["total"] = time.perf_counter() - t0
+    z = np.zeros(n)
+    return StabilityResult(stable=True, unbalanced=0.0, unstable=np.zeros(0, np.int64), slack=z,
+                           imbalance=np.zeros((n, 3)), i=c.i, j=c.j, normal=c.normal, N=N, T=T,
+                           margin=N * float(np.tan(packing.theta)) + packing.cohesion - np.abs(T),
+                           rotation=rotation, status="feasible",
+                           residual=float(np.abs(net).sum() / total), total_weight=total,
+                           timings=timings, certificate=v)
+
+
 def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
           method: str = "auto", feasibility_first: bool = True, warm_start: bool = True,
           contacts=None, warm=None) -> StabilityResult:
@@ -503,8 +556,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     if not isinstance(packing, Packing):
         raise ValueError(f"packing must be a Packing (Packing.load reads a file), got "
                          f"{type(packing).__name__}")
-    if method not in ("auto", "simplex", "ipm", "dual"):
-        raise ValueError(f"method must be 'auto', 'simplex', 'ipm' or 'dual', got {method!r}")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    method, fast = ("auto", False) if method == "lp" else (method, method == "auto")
     time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to check")
@@ -535,6 +589,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     t1 = time.perf_counter()
     timings = {"assemble": t1 - t0}
 
+    if fast and warm is None:
+        proved = _proved_by_splitting(packing, c, f, rotation, As, b, lo_s, up_s, cols, wbar,
+                                      weight, total, timings, t0)
+        if proved is not None:
+            return proved
     x = None
     # A warm start that applies goes straight to the slack LP (its simplex from the previous
     # basis decides stable ones too, fast); without one the feasibility LP runs first: on a

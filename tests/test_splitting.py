@@ -1,0 +1,125 @@
+"""The fast route of stability.check: Douglas-Rachford splitting (_core.find_feasible) finds forces
+in their cones that balance every disk, polished and verified; without a verified proof the LP
+decides. Checked on closed feasibility problems, against the independent oracle on settled and
+unsettled packings, and with the kernel's answer corrupted on purpose."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import granpack
+from granpack import _core, certificate, stability
+from granpack.oracle import stability as oracle
+from granpack.settle import settle
+
+
+def feasible(A, b, lo, hi, **kw):
+    A = sp.csc_matrix(A)
+    opts = dict(max_iter=5000, tol=1e-10, relax=1.5, patience=500) | kw
+    return _core.find_feasible(A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data,
+                               A.shape[0], np.asarray(b, float), np.asarray(lo, float),
+                               np.asarray(hi, float), **opts)
+
+
+@pytest.mark.parametrize("memory", [0, 5])
+@pytest.mark.parametrize("seed", range(5))
+def test_a_point_of_an_affine_set_and_a_box_is_found(seed, memory):
+    rng = np.random.default_rng(seed)
+    rows, cols = 20, 60
+    A = sp.random(rows, cols, density=0.2, random_state=seed, format="csc") + sp.eye(rows, cols)
+    x0 = rng.uniform(0.1, 1.0, cols)  # strictly inside the box
+    b = A @ x0
+    lo, hi = np.zeros(cols), np.where(rng.random(cols) < 0.3, 2.0, np.inf)
+    x, rep = feasible(A, b, lo, hi, memory=memory)
+    assert rep["status"] == "converged"
+    assert np.all(x >= lo) and np.all(x <= hi)
+    assert rep["residual"] <= 1e-10
+    assert np.abs(A @ x - b).max() <= 1e-10
+
+
+def test_sets_that_do_not_meet_stall():
+    A = sp.csc_matrix(np.array([[1.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
+    x, rep = feasible(A, [-1.0, 1.0], np.zeros(3), np.full(3, np.inf), patience=200)  # x >= 0, x1 + x2 = -1
+    assert rep["status"] == "stalled" and rep["residual"] > 0.1 and np.all(x >= 0)
+    x, rep = feasible(A, [-1.0, 1.0], np.zeros(3), np.full(3, np.inf), max_iter=50, patience=10**6)
+    assert rep["status"] == "max_iter" and rep["iterations"] == 50
+
+
+def test_bad_arguments_are_refused():
+    A = sp.csc_matrix(np.eye(2))
+    for kw, match in [(dict(relax=2.0), "relax"), (dict(max_iter=0), "max_iter"),
+                      (dict(memory=-1), "memory")]:
+        with pytest.raises(ValueError, match=match):
+            feasible(A, [1.0, 1.0], [0.0, 0.0], [1.0, 1.0], **kw)
+    with pytest.raises(ValueError, match="lo must be <= hi"):
+        feasible(A, [1.0, 1.0], [0.0, 2.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="one entry per row"):
+        feasible(A, [1.0], [0.0, 0.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="row index"):
+        _core.find_feasible(np.array([0, 1, 2]), np.array([0, 5]), np.ones(2), 2, np.ones(2),
+                            np.zeros(2), np.ones(2), 10, 1e-9, 1.5, 10)
+
+
+@pytest.fixture(scope="module")
+def settled():
+    out = []
+    for seed, (g, theta, C) in enumerate([("S", 0.4, 0.0), ("G", 0.2, 0.0), ("S", 0.6, 0.01)]):
+        p = granpack.pack(150, g, r_max=0.05, theta=theta, cohesion=C, seed=seed)
+        for rot in ("locked", "free"):
+            out.append((settle(p, rotation=rot, time_limit=300)[0], rot))
+    return out
+
+
+def test_settled_packings_are_proved_stable_without_an_lp(settled):
+    proved = 0
+    for q, rot in settled:
+        res = stability.check(q, rotation=rot)
+        assert res.stable and oracle.check(q, rot)[0]
+        assert res.certificate.ok and res.residual <= 1e-9
+        # the certificate again, from scratch: the forces balance every disk in their cones
+        v = certificate.verify(q, res.i, res.j, res.N, res.T, rotation=rot)
+        assert v.ok, v.reason
+        if "feasibility" not in res.timings:  # no LP ran
+            assert "splitting" in res.timings
+            proved += 1
+    assert proved >= len(settled) - 1, proved  # the splitting decides (nearly) all of them
+
+
+def test_unstable_packings_go_to_the_lp_and_get_its_optimum():
+    for seed in range(3):
+        p = granpack.pack(120, "G", r_max=0.06, theta=0.3, seed=seed)
+        for rot in ("locked", "free"):
+            res = stability.check(p, rotation=rot)
+            stable, unbalanced = oracle.check(p, rot)
+            assert res.stable == stable
+            if not stable:
+                assert "splitting" in res.timings and "feasibility" in res.timings
+                assert abs(res.unbalanced - unbalanced) <= 1e-9
+
+
+def test_a_wrong_point_from_the_splitting_is_never_trusted(settled, monkeypatch):
+    """Corrupt the kernel's answer (status 'converged', every force zero): verification refuses
+    it, the polish cannot repair it (it scales each force by its own size), and the LP decides
+    (stable, with its own certificate). Halved forces, by contrast, the polish repairs."""
+    real = _core.find_feasible
+
+    def corrupt(*args):
+        x, rep = real(*args)
+        return x * scale, dict(rep, status="converged")
+
+    monkeypatch.setattr(_core, "find_feasible", corrupt)
+    q, rot = settled[0]
+    scale = 0.0
+    res = stability.check(q, rotation=rot)
+    assert res.stable and res.certificate.ok
+    assert "splitting_unverified" in res.timings and "feasibility" in res.timings
+    scale = 0.5
+    res = stability.check(q, rotation=rot)
+    assert res.stable and res.certificate.ok and "feasibility" not in res.timings
+
+
+def test_method_lp_skips_the_splitting(settled):
+    q, rot = settled[1]
+    res = stability.check(q, rotation=rot, method="lp")
+    assert res.stable and "splitting" not in res.timings
+    with pytest.raises(ValueError, match="method must be one of"):
+        stability.check(q, method="admm")
