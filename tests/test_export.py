@@ -75,7 +75,7 @@ def test_lammps_box_holds_a_heap(packings):
 
 
 @pytest.mark.parametrize("kw,match", [
-    ({"types": 0}, "types must be >= 1"),
+    ({"types": 0}, "types must be between 1 and"),
     ({"types": "colour"}, "types must be 'size'"),
     ({"types": [0.05, 0.01]}, "increasing"),
     ({"types": [0.0, 0.01]}, "do not hold every disk"),
@@ -232,3 +232,41 @@ def test_vtk_of_an_empty_packing_or_one_without_contacts(tmp_path):
     m = meshio.read(export.vtk(p, tmp_path / "one.vtu"))
     assert m.points.shape == (1, 3) and [c.type for c in m.cells] == ["vertex"]
     assert m.point_data["radius"].tolist() == [0.1]
+
+
+def test_export_refuses_what_it_cannot_write_faithfully(packings, tmp_path):
+    """Issue 20: overlapping or coincident disks, an overflowing density, a frame result of
+    another packing, per-contact data of the wrong length, absurd type counts."""
+    p = packings["M"]
+    c = p.centers.copy()
+    c[1] = c[0]
+    twin = granpack.Packing(c, p.radii, p.stop_code, p.supports, p.params)
+    for write in (export.lammps, export.text, export.xyz):
+        with pytest.raises(ValueError, match="identical centres"):
+            write(twin, tmp_path / "twin")
+    c = p.centers.copy()
+    c[1, 0] += 1e-3  # pushed into a neighbour or a wall
+    with pytest.raises(ValueError, match=r"export: packing: disk \d+ overlaps"):
+        export.text(granpack.Packing(c, p.radii, p.stop_code, p.supports, p.params), tmp_path / "o.txt")
+    assert not list(tmp_path.iterdir())  # nothing half-written
+    soft = granpack.Packing.from_arrays(c, p.radii, width=p.width, max_overlap=0.5)
+    assert export.text(soft, tmp_path / "soft.txt").exists()  # it was read allowing overlaps
+    tiny = granpack.Packing.from_arrays(p.centers * 1e-10, p.radii * 1e-10, width=1e-10, gs=1e300)
+    with pytest.raises(ValueError, match="overflows a double"):
+        export.lammps(tiny, tmp_path / "tiny.data")
+    assert export.lammps(tiny, tmp_path / "tiny.data", mass="sphere").exists()
+    other = frame.analyze(packings["G"], G=1e6, nu=0.3, P=0.01)
+    with pytest.raises(ValueError, match="FrameResult of this packing"):
+        export.vtk(p, tmp_path / "f.vtu", frame=other)
+    same_n = frame.analyze(granpack.pack(p.n, "M", theta=0.4, seed=5, gs=2.65), G=1e6, nu=0.3, P=0.01)
+    with pytest.raises(ValueError, match="do not touch in this packing"):
+        export.vtk(p, tmp_path / "f.vtu", frame=same_n)
+    cs = p.contacts()
+    with pytest.raises(ValueError, match=r"forces\['N'\] must be a numeric array with one row per contact"):
+        export.vtk(p, tmp_path / "f.vtu", forces={"N": np.ones(3)}, pairs=(cs.i, cs.j))
+    for types, match in [(10**9, "between 1 and"), ([0.0, "a"], "must be numbers")]:
+        with pytest.raises(ValueError, match=match):
+            export.lammps(p, tmp_path / "t.data", types=types)
+    p.save(tmp_path / "p.npz")
+    assert cli.main(["export", str(tmp_path / "p.npz"), "--to", "lammps", str(tmp_path / "x"),
+                     "--types", ","]) == 2

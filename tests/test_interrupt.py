@@ -73,3 +73,25 @@ def test_check_stops_on_ctrl_c():
 def test_settle_stops_on_ctrl_c():
     # Settling 3000 disks takes tens of rounds, each a check and a re-fall.
     interrupt(3000, "granpack.settle(p)")
+
+
+def test_a_ctrl_c_while_highs_starts_is_delivered_after_its_thread_exists():
+    """Issue 20: a Ctrl-C at the moment HiGHS starts its solver thread aborted the process
+    (the thread was never joined). Ctrl-C is deferred while the thread starts and delivered
+    inside the block that cancels and joins it."""
+    from granpack import stability
+
+    reached = False
+    # Python's own handler, even where the runner started us with SIGINT ignored
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with stability._sigint_held():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)  # held: no KeyboardInterrupt yet
+                reached = True
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert reached
+    assert "numerical trouble" in stability.status_text("Unknown")
+    assert stability.status_text("Optimal") == "status 'Optimal'"

@@ -162,8 +162,9 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
         if status != "Iteration limit reached":
             break
     if status != "Optimal":
-        raise stability.StabilityError(f"settle: HiGHS could not solve a descent step: status "
-                                       f"{status!r}; the packing is not known to be stable")
+        raise stability.StabilityError(f"settle: HiGHS could not solve a descent step: "
+                                       f"{stability.status_text(status)}; the packing is not "
+                                       "known to be stable")
     u = (x[:nu] * bnd).reshape(n, dof)
     gain = -float(u[:, 1] @ weight) - float(s[fr] @ (x[nu:] * fs))
     N = np.abs(out["row_dual"][:m]) * K / (RHO * sc)

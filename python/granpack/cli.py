@@ -27,6 +27,18 @@ from pathlib import Path
 from . import __version__
 
 
+
+def _types_option(t: str):
+    """--types: size, stop, a number of size classes, or comma-separated diameter edges."""
+    if t.isdigit():
+        return int(t)
+    if "," not in t:
+        return t  # a name; export checks it
+    try:
+        return [float(v) for v in t.split(",")]
+    except ValueError:
+        raise ValueError(f"--types: diameter edges must be comma-separated numbers, got {t!r}") from None
+
 def check_out(path, what: str = "--out", is_file: bool = False) -> Path:
     """An output folder (or, with ``is_file``, an output file) that can be written: a ValueError
     in one line otherwise, before any work starts."""
@@ -82,8 +94,7 @@ def _export(args) -> int:
     p = Packing.load(args.packing)
     options = {}
     if args.types is not None and args.to in ("lammps", "xyz"):
-        t = args.types
-        options["types"] = int(t) if t.isdigit() else [float(v) for v in t.split(",")] if "," in t else t
+        options["types"] = _types_option(args.types)
     export.write(p, out, args.to, **options)
     if not args.quiet:
         print(f"wrote {out} ({args.to}, {p.n} disks)")

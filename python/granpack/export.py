@@ -36,9 +36,19 @@ FORMATS = {"lammps": ".data", "vtk": ".vtu", "xyz": ".xyz", "yade": ".txt"}
 
 
 def _check_packing(p) -> Packing:
+    """A Packing whose disks do not overlap beyond what it allows (1e-9 of the radii, or the
+    ``max_overlap`` it was read with): two disks at one point are never written."""
     if not isinstance(p, Packing):
         raise ValueError(f"packing must be a granpack.Packing, got {type(p).__name__}")
+    if p.n:
+        from .contacts import find, refuse_overlaps
+
+        allowed = float(p.params.get("max_overlap", 1e-9))
+        refuse_overlaps(p, find(p, max(allowed, 1e-9)), allowed, "export: packing")
     return p
+
+
+MAX_TYPES = 10**6  # size classes at most (more than any packing has disks to fill)
 
 
 def box(p: Packing) -> tuple:
@@ -64,12 +74,17 @@ def atom_types(p: Packing, types="size"):
     if isinstance(types, str) and types == "stop":
         return p.stop_code.astype(np.int64) + 1, list(STOP_REASONS)
     if isinstance(types, (int, np.integer)) and not isinstance(types, bool):
-        if types < 1:
-            raise ValueError(f"types must be >= 1 size classes, got {types!r}")
+        if not 1 <= types <= MAX_TYPES:
+            raise ValueError(f"types must be between 1 and {MAX_TYPES} size classes, got {types!r}")
         lo, hi = (float(d.min()), float(d.max())) if p.n else (0.0, 1.0)
         edges = np.linspace(lo, hi, int(types) + 1)
     elif isinstance(types, (list, tuple, np.ndarray)) and not isinstance(types, str):
-        edges = np.asarray(types, dtype=np.float64)
+        try:
+            edges = np.asarray(types, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"types as diameter edges must be numbers, got {types!r}") from None
+        if edges.size > MAX_TYPES + 1:
+            raise ValueError(f"types: at most {MAX_TYPES} size classes, got {edges.size - 1}")
         if edges.ndim != 1 or edges.size < 2 or not np.all(np.diff(edges) > 0) or not np.all(np.isfinite(edges)):
             raise ValueError(f"types as diameter edges must be an increasing list of >= 2 finite "
                              f"numbers, got {types!r}")
@@ -99,7 +114,14 @@ def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
     p = _check_packing(p)
     t, labels = atom_types(p, types)
     if mass == "disk":
-        rho = (0.75 * p.gs / p.radii).tolist()
+        with np.errstate(over="ignore"):
+            rho = 0.75 * p.gs / p.radii
+        k = int(np.argmax(~np.isfinite(rho))) if p.n else 0
+        if p.n and not np.isfinite(rho[k]):
+            raise ValueError(f"mass='disk': the density 3 Gs / (4 r) of disk {k} (r = "
+                             f"{float(p.radii[k])!r}, Gs = {p.gs!r}) overflows a double; "
+                             "rescale the lengths or use mass='sphere'")
+        rho = rho.tolist()
     elif mass == "sphere":
         rho = [p.gs] * p.n
     else:
@@ -201,6 +223,11 @@ def _contact_arrays(forces, pairs):
         a = np.asarray(v) if isinstance(v, (np.ndarray, list, tuple)) else None
         if a is not None and a.ndim in (1, 2) and a.shape[0] == i.size and a.dtype.kind in "fiub":
             data[name] = a.astype(np.float64)
+        elif isinstance(forces, Mapping) and a is not None:  # an array the user named: must fit
+            raise ValueError(f"forces[{name!r}] must be a numeric array with one row per contact "
+                             f"pair ({i.size}), got shape {a.shape}, dtype {a.dtype}")
+        # (scalars and strings, and an object's other attributes, e.g. a StabilityResult's
+        # per-disk slack, are not per-contact data: left out)
     return i, j, data
 
 
@@ -213,6 +240,10 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     if frame is not None and forces is not None:
         raise ValueError("give frame= or forces=, not both")
     if frame is not None:
+        u = np.asarray(getattr(frame, "u", np.zeros((0, 3))))
+        if not hasattr(frame, "i") or u.shape[0] != p.n:
+            raise ValueError(f"frame must be a FrameResult of this packing ({p.n} disks), got one "
+                             f"of {u.shape[0]} disks")
         i, j = frame.i, frame.j
         data = {k: np.asarray(getattr(frame, k), np.float64) for k in ("N", "V", "M_i", "M_j", "K", "L_t")}
     elif forces is not None:
@@ -224,6 +255,17 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     i, j = np.asarray(i, np.int64), np.asarray(j, np.int64)
     if i.size and (i.min() < 0 or i.max() >= p.n or j.max() >= p.n):
         raise ValueError(f"contact pairs name disks outside 0..{p.n - 1}")
+    if frame is not None and i.size:  # every member must be a contact of this packing
+        d = j >= 0
+        jj = np.maximum(j, 0)
+        gap = np.where(d, np.hypot(*(p.centers[jj] - p.centers[i]).T) - p.radii[i] - p.radii[jj],
+                       0.0)
+        far = np.flatnonzero(np.abs(gap) > 1e-6 * (p.radii[i] + p.radii[jj]))
+        if far.size:
+            k = int(far[0])
+            raise ValueError(f"frame: member {k} joins disks {int(i[k])} and {int(j[k])}, which do "
+                             f"not touch in this packing (gap {float(gap[k]):.3g}): a result of "
+                             "another packing?")
     sup = np.flatnonzero(j < 0)
     normal = np.zeros((sup.size, 2))
     normal[j[sup] == -1] = (0.0, -1.0)

@@ -81,7 +81,7 @@ class Packing:
         r = _array("radii", radii, np.float64, 1)
         c = _array("centers", centers, np.float64, 2, r.size)
         params = {"width": width, "walls": walls, "theta": theta, "cohesion": cohesion, "gs": gs,
-                  "n": int(r.size), "source": source or "external"}
+                  "n": int(r.size), "source": source or "external", "max_overlap": max_overlap}
         scene = check_scene(width, theta, cohesion, gs, walls)
         p = cls(c, r, np.full(r.size, EXTERNAL, np.int8), np.full((r.size, 2), NO_SUPPORT, np.int64),
                 dict(params, **scene))

@@ -1,7 +1,17 @@
 """Static stability of a whole packing (SPEC section 7.1): can rigid disks with Coulomb contacts
 (friction angle theta, cohesion C, no tension) hold the packing in equilibrium under its weight?
 
-The check is a linear program solved with HiGHS. Its formulation, chosen for speed (see
+With method "auto" (the default, without ``warm``) a fast route runs first: a point of the
+same feasibility problem (cone-edge forces within their bounds that balance every disk) by
+Douglas-Rachford splitting between the equilibrium's affine set, projected onto exactly through
+one sparse LDLT factorisation of A A^T, and the bounds (clipping), with Anderson acceleration
+(C++, ``_core.find_feasible``, granpack/feasibility.hpp). Its point, converted to N and T, is
+polished onto exact equilibrium (``_core.project_forces``) and verified (certificate.verify);
+if the run converges and the forces verify, the packing is stable and no LP runs. Unstable
+packings make the run stall (the two sets do not meet) and the LP below decides them, so an
+"unstable" verdict and its ``unbalanced`` are always the LP's. Method "lp" skips the fast route.
+
+The check proper is a linear program solved with HiGHS. Its formulation, chosen for speed (see
 bench/results/stability.md for the alternatives measured):
 
 - Each contact's force is a combination of the two edges of its friction cone plus a bounded
@@ -298,6 +308,57 @@ def _new_highs():
     return h
 
 
+class _sigint_held:
+    """Defers Ctrl-C in a block: a SIGINT that arrives meanwhile (to whichever thread) is
+    recorded by a Python handler, which always runs in the main thread, and the previous
+    handler (KeyboardInterrupt) is called when the block ends. Outside the main thread, or with
+    SIGINT ignored or at its default, nothing changes."""
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        self._previous, self._hit = None, False
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.getsignal(signal.SIGINT)
+            if callable(previous):
+                self._previous = signal.signal(signal.SIGINT, self._record)
+        return self
+
+    def _record(self, signum, frame):
+        self._hit = True
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            import signal
+
+            signal.signal(signal.SIGINT, self._previous)
+            if self._hit:
+                self._previous(signal.SIGINT, None)
+        return False
+
+
+_STATUS_MEANING = {
+    "Empty": "the LP has no rows or no columns",
+    "Not Set": "HiGHS did not start the solve",
+    "Load error": "HiGHS could not load the LP (coefficients not finite?)",
+    "Model error": "HiGHS refused the LP's coefficients (theta or the loads out of range?)",
+    "Presolve error": "HiGHS's presolve failed",
+    "Solve error": "HiGHS's solver failed",
+    "Postsolve error": "HiGHS's postsolve failed",
+    "Unknown": "HiGHS stopped without a verdict (numerical trouble)",
+    "Time limit reached": "HiGHS ran out of time",
+    "Iteration limit reached": "HiGHS ran out of iterations",
+    "Interrupt": "the solve was interrupted",
+}
+
+
+def status_text(status: str) -> str:
+    """A HiGHS model status with what it means for the user."""
+    meaning = _STATUS_MEANING.get(status)
+    return f"status {status!r}" + (f" ({meaning})" if meaning else "")
+
+
 def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True, *,
                  start=None, out=None, row_upper=None, options=()):
     """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
@@ -353,17 +414,23 @@ def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, cross
         if h.setBasis(basis) != highspy.HighsStatus.kOk:
             raise StabilityError("HiGHS refused the warm-start basis")
         h.setOptionValue("simplex_strategy", _ROUND_STRATEGY[0])
-    # HiGHS runs in its own thread (it releases the GIL) so that Ctrl-C can cancel it.
-    thread = h.startSolve()
+    # HiGHS runs in its own thread (it releases the GIL) so that Ctrl-C can cancel it. Its
+    # thread must be joined on every path (a std::thread destroyed unjoined aborts the
+    # process): Ctrl-C is deferred while it starts, and delivered inside the try below.
+    thread = None
     try:
+        with _sigint_held():
+            thread = h.startSolve()
         while not h.wait(0.05)[0]:
             pass
     except KeyboardInterrupt:
-        h.cancelSolve()
-        h.wait()
+        if thread is not None:
+            h.cancelSolve()
+            h.wait()
         raise
     finally:
-        thread.join()
+        if thread is not None:
+            thread.join()
     status = h.modelStatusToString(h.getModelStatus())
     _LAST_INFO.update(iterations=h.getInfo().simplex_iteration_count)
     x = np.asarray(h.getSolution().col_value) if status == "Optimal" else None
@@ -528,11 +595,13 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     also roll: a moment equation per disk). loads: None (self-weight) or what
     ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of Fx, Fy, M). theta, C and Gs come
     from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
-    method: HiGHS's "simplex", "ipm", "dual" (the slack LP through its dual by the dual simplex)
-    or "auto" (the interior point for the feasibility LP; for the slack LP the interior point
-    with crossover with rotation "locked"; with rotation "free" the dual when the feasibility LP
-    ran and failed and no ``warm`` is given, else the interior point: the fastest measured, see
-    the module's docstring). feasibility_first=False solves the
+    method: "auto" (the splitting route first when no ``warm`` is given, see the module's
+    docstring; then the LP as "lp"), "lp" (the LP alone), HiGHS's "simplex", "ipm", "dual"
+    (the slack LP through its dual by the dual simplex). "lp" uses the interior point for the
+    feasibility LP; for the slack LP the interior point with crossover with rotation "locked";
+    with rotation "free" the dual when the feasibility LP ran and failed and no ``warm`` is
+    given, else the interior point: the fastest measured, see the module's docstring.
+    feasibility_first=False solves the
     slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
     simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
     supports (measured: it helps with rotation "free", not "locked"). warm: the StabilityResult
@@ -623,7 +692,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             status, x = _highs_solve(As, b, lo_s, up_s, zero, time_limit, method)
         timings["feasibility"] = time.perf_counter() - t1
         if status == "Time limit reached":
-            raise StabilityError(f"HiGHS could not decide the stability LP: status {status!r} "
+            raise StabilityError(f"HiGHS could not decide the stability LP: {status_text(status)} "
                                  f"(time_limit={time_limit} s); the packing is not known to be stable")
         # Any other undecided status ("Unknown": numerical trouble): the slack LP, always
         # feasible and bounded, decides instead.
@@ -675,7 +744,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "simplex", out=out)
         timings["slack"] = time.perf_counter() - t2
         if status != "Optimal":
-            raise StabilityError(f"HiGHS could not solve the slack LP: status {status!r} "
+            raise StabilityError(f"HiGHS could not solve the slack LP: {status_text(status)} "
                                  f"(time_limit={time_limit} s); the packing is not known to be stable")
         x = y[:A.shape[1]]
         sp_, sm_ = y[A.shape[1]:A.shape[1] + rows] * row_w, y[A.shape[1] + rows:] * row_w
