@@ -2,10 +2,12 @@
 "auto") against the LP alone (method "lp") on stable packings, in the same run, as a ratio:
 
 - settled: pack(N, "S", r_max=0.5/sqrt(N)*1.6, theta=0.4, seed=1) settled with rotation free
-  (made here for N <= 3000; larger ones from files given with --settled);
+  (made here for N <= 3000; larger ones from files given with --settled, e.g.
+  ``granpack.settle(granpack.pack(10000, "S", theta=0.4, seed=1))[0].save("s10k.npz")``);
 - lattice: a triangular lattice of equal disks resting on the floor between walls (K x K);
 - deposit: pack(N, "S", r_max=..., theta=1.2, seed=1), stable as deposited with rotation locked
-  (at 10^4; at 10^5 it is not stable, and both routes end in the LP).
+  (at 10^4; at 10^5 it is not stable, and both routes end in the LP); and the same at theta 0.4
+  with rotation free, unstable: what the splitting costs when it cannot prove anything.
 
 Each time is the median of --reps runs (one run at 10^5). Columns: the verdict, time, splitting
 iterations, and the share of it spent factorising A A^T.
@@ -62,6 +64,8 @@ def main():
     cases.append(("lattice 100 x 100", lattice(100), "free"))
     cases.append(("deposit 10^4, theta 1.2, locked",
                   granpack.pack(10000, "S", r_max=0.008, theta=1.2, seed=1), "locked"))
+    cases.append(("deposit 10^4, theta 0.4, free (unstable)",
+                  granpack.pack(10000, "S", r_max=0.008, theta=0.4, seed=1), "free"))
     if a.big:
         cases.append(("lattice 316 x 316", lattice(316), "free"))
     rows = []

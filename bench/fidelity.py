@@ -39,10 +39,10 @@ def settled(n, theta, diameters, seed, limit, walls=True, source=None):
     t = time.perf_counter()
     try:
         q, rec = settle(p, rotation="free", time_limit=limit)
-        end = f"{rec.stop_reason}, {rec.rounds} checks, {int(rec.steps.sum())} steps"
+        end = f"{rec.stop_reason}, {rec.rounds} rounds and checks, {int(rec.steps.sum())} steps"
     except StabilityError as err:
         q, rec = err.packing, err.record
-        end = f"not stable in {limit:g} s ({rec.rounds} checks, {int(rec.steps.sum())} steps)"
+        end = f"not stable in {limit:g} s ({rec.rounds} rounds and checks, {int(rec.steps.sum())} steps)"
     return p, q, end, time.perf_counter() - t
 
 

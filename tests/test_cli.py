@@ -368,3 +368,16 @@ def test_each_command_help_says_what_it_does(capsys, command):
     assert e.value.code == 0
     own = " ".join(capsys.readouterr().out.split("\n\n")[1].split())  # the paragraph after usage
     assert own.endswith(".") and own[:-1].lower() in " ".join(listed.lower().split()), own
+
+
+def test_a_flank_that_cannot_be_measured_is_null_in_measure_json(tmp_path):
+    """Issue 17: a heap scene wrote repose.right = NaN (invalid JSON) into measure.json."""
+    scene = tmp_path / "s.toml"
+    scene.write_text('[pack]\nn = 8\ngradation = "S"\nr_max = 0.03\ntheta = 0.4\nwalls = false\n'
+                     'drop_window = [0.45, 0.55]\nseed = 5\n[measure]\nrepose = true\n[figures]\ndraw = []\n')
+    out = tmp_path / "o"
+    assert cli.main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
+    text = (out / "measure.json").read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    rep = json.loads(text)["repose"]
+    assert rep["right"] is None and "not measurable" in rep["right_note"] and rep["left"] > 0

@@ -120,3 +120,24 @@ def test_gradation_rose_heap_figures(case):
     assert any(t.startswith(f"left flank fit: {rep['left']:.1f}°") for t in texts)
     assert any(t.startswith(f"right flank fit: {rep['right']:.1f}°") for t in texts)
     assert 50 < rep["left"] < 65 and 50 < rep["right"] < 65  # a frictionless heap near 60 degrees
+
+
+def test_a_packing_shows_itself_in_a_notebook(monkeypatch):
+    """Issue 18: Jupyter calls _repr_png_; without matplotlib it returns None and the one-line
+    repr stands in."""
+    p = granpack.pack(40, "S", seed=1)
+    png = p._repr_png_()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 1000
+    assert "\n" not in repr(p) and repr(p).startswith("Packing(n=40")
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_matplotlib(name, *args, **kw):
+        if name.startswith("matplotlib"):
+            raise ImportError("no matplotlib here")
+        return real_import(name, *args, **kw)
+
+    monkeypatch.setattr(builtins, "__import__", no_matplotlib)
+    monkeypatch.delitem(__import__("sys").modules, "granpack.plot", raising=False)
+    assert p._repr_png_() is None

@@ -103,7 +103,8 @@ def test_a_wrong_point_from_the_splitting_is_never_trusted(settled, monkeypatch)
     real = _core.find_feasible
 
     def corrupt(*args):
-        x, rep = real(*args)
+        *head, accept, first = args
+        x, rep = real(*head, lambda x, res: accept(x * scale, res), first)
         return x * scale, dict(rep, status="converged")
 
     monkeypatch.setattr(_core, "find_feasible", corrupt)
@@ -123,3 +124,27 @@ def test_method_lp_skips_the_splitting(settled):
     assert res.stable and "splitting" not in res.timings
     with pytest.raises(ValueError, match="method must be one of"):
         stability.check(q, method="admm")
+
+
+def test_offers_come_at_25_100_400_and_can_end_the_run():
+    A = sp.csc_matrix(np.array([[1.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
+    seen = []
+
+    def never(x, residual):
+        seen.append((x.copy(), residual))
+        return False
+
+    infeasible = dict(max_iter=500, patience=10**6)
+    x, rep = feasible(A, [-1.0, 1.0], np.zeros(3), np.full(3, np.inf), accept=never, first_offer=25,
+                      **infeasible)
+    assert len(seen) == 3 and rep["status"] == "max_iter"  # at 25, 100, 400
+    assert all(np.all(p >= 0) and r > 0.1 for p, r in seen)
+    x, rep = feasible(A, [-1.0, 1.0], np.zeros(3), np.full(3, np.inf), accept=lambda x, r: True,
+                      first_offer=7, **infeasible)
+    assert rep["status"] == "accepted" and rep["iterations"] == 7
+
+    def boom(x, residual):
+        raise ZeroDivisionError("from the offer")
+
+    with pytest.raises(ZeroDivisionError, match="from the offer"):
+        feasible(A, [-1.0, 1.0], np.zeros(3), np.full(3, np.inf), accept=boom, **infeasible)

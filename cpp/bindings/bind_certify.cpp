@@ -1,4 +1,6 @@
 // Thin binding of the certificate's two solves (granpack/certify.hpp), GIL released.
+#include <exception>
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
@@ -77,7 +79,8 @@ py::tuple project_forces(const In<double>& radii, const In<double>& weight, cons
 py::tuple find_feasible(const In<int64_t>& indptr, const In<int64_t>& indices,
                         const In<double>& values, int64_t rows, const In<double>& b,
                         const In<double>& lo, const In<double>& hi, int max_iter, double tol,
-                        double relax, int patience, int memory) {
+                        double relax, int patience, int memory, const py::object& accept,
+                        int first_offer) {
   const auto cols = static_cast<size_t>(lo.size());
   if (rows < 0 || static_cast<size_t>(b.size()) != static_cast<size_t>(rows))
     throw std::invalid_argument("b must have one entry per row");
@@ -86,18 +89,34 @@ py::tuple find_feasible(const In<int64_t>& indptr, const In<int64_t>& indices,
   if (indices.size() != values.size() || indptr.data()[cols] != indices.size())
     throw std::invalid_argument("indices and values must hold indptr[-1] entries");
   std::vector<double> x(cols);
+  std::exception_ptr raised;  // what the Python offer raised, re-thrown with the GIL held
   const py::object none = py::none();
   ProgressHook hook(none);
   granpack::FeasibilityReport rep;
+  std::function<bool(const double*, double)> offer;
+  if (!accept.is_none())
+    offer = [&](const double* point, double residual) {
+      py::gil_scoped_acquire gil;
+      try {
+        py::array_t<double> a(static_cast<py::ssize_t>(cols));
+        std::copy(point, point + cols, a.mutable_data());
+        return accept(a, residual).cast<bool>();
+      } catch (...) {
+        raised = std::current_exception();
+        return true;
+      }
+    };
   {
     py::gil_scoped_release release;
     rep = granpack::find_feasible(static_cast<size_t>(rows), cols, indptr.data(), indices.data(),
                                   values.data(), b.data(), lo.data(), hi.data(), x.data(),
                                   max_iter, tol, relax, patience, memory,
-                                  [&hook] { return !hook(0); });
+                                  [&hook] { return !hook(0); }, offer, first_offer);
   }
+  if (raised) std::rethrow_exception(raised);
   hook.check();
-  static const char* names[] = {"converged", "stalled", "max_iter", "interrupted", "singular"};
+  static const char* names[] = {"converged", "stalled", "max_iter", "interrupted", "singular",
+                                "accepted"};
   py::dict report;
   report["status"] = names[static_cast<int>(rep.status)];
   report["iterations"] = rep.iterations;
@@ -115,6 +134,7 @@ void bind_certify(py::module_& m) {
   m.def("find_feasible", &find_feasible, py::arg("indptr"), py::arg("indices"), py::arg("values"),
         py::arg("rows"), py::arg("b"), py::arg("lo"), py::arg("hi"), py::arg("max_iter"),
         py::arg("tol"), py::arg("relax"), py::arg("patience"), py::arg("memory") = 0,
+        py::arg("accept") = py::none(), py::arg("first_offer") = 25,
         "Douglas-Rachford splitting for a point of {A x = b, lo <= x <= hi} "
         "(granpack/feasibility.hpp): returns (x, report).");
   m.def("place_on_supports", &place_on_supports, py::arg("centres"), py::arg("radii"),

@@ -27,7 +27,9 @@ FeasibilityReport find_feasible(size_t rows, size_t cols, const int64_t* indptr,
                                 const int64_t* indices, const double* values, const double* b,
                                 const double* lo, const double* hi, double* x, int max_iter,
                                 double tol, double relax, int patience, int memory,
-                                const std::function<bool()>& interrupt) {
+                                const std::function<bool()>& interrupt,
+                                const std::function<bool(const double*, double)>& accept,
+                                int first_offer) {
   if (!(relax > 0.0 && relax < 2.0)) throw std::invalid_argument("relax must be in (0, 2)");
   if (max_iter < 1 || patience < 1) throw std::invalid_argument("max_iter and patience must be >= 1");
   if (memory < 0) throw std::invalid_argument("memory must be >= 0");
@@ -77,6 +79,7 @@ FeasibilityReport find_feasible(size_t rows, size_t cols, const int64_t* indptr,
   std::deque<Vec> dz, df;
   double best = INFINITY, best_at_start = INFINITY;
   int since = 0;
+  int64_t next_offer = std::max(first_offer, 1);
   for (int k = 1; k <= max_iter; ++k) {
     Vec z_next, f_next;
     bool accepted = false;
@@ -129,6 +132,15 @@ FeasibilityReport find_feasible(size_t rows, size_t cols, const int64_t* indptr,
       }
       if (interrupt && interrupt()) {
         rep.status = FeasibilityStatus::Interrupted;
+        break;
+      }
+    }
+    if (accept && k == next_offer) {
+      next_offer *= 4;
+      xb = z.cwiseMax(lov).cwiseMin(hiv);
+      rep.residual = (A * xb - bv).cwiseAbs().maxCoeff();
+      if (accept(xb.data(), rep.residual)) {
+        rep.status = FeasibilityStatus::Accepted;
         break;
       }
     }

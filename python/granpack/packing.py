@@ -57,6 +57,18 @@ class Packing:
             a.setflags(write=False)
 
     @classmethod
+    def _from_engine(cls, centers, radii, stop_code, supports, params: dict) -> "Packing":
+        """Arrays the C++ engine has just made from validated input (C-contiguous, the right
+        dtypes, every row checked there): adopted as they are, without the row checks that
+        guard input from users and files (8 ms at 10^5 disks)."""
+        self = cls.__new__(cls)
+        self.params, self.draws = params, None
+        self.radii, self.centers, self.stop_code, self.supports = radii, centers, stop_code, supports
+        for a in (self.centers, self.radii, self.stop_code, self.supports):
+            a.setflags(write=False)
+        return self
+
+    @classmethod
     def from_arrays(cls, centers, radii, *, width, walls=True, periodic=False, theta=0.0,
                     cohesion=0.0, gs=1.0, max_overlap=1e-9, source=None) -> "Packing":
         """A packing from coordinates alone: a DEM run, an image, a lattice.
@@ -141,6 +153,20 @@ class Packing:
     def __repr__(self) -> str:
         return (f"Packing(n={self.n}, width={self.width:g}, theta={self.theta:g}, "
                 f"cohesion={self.cohesion:g}, height={self.height:.4g}, stops={self.stop_counts()})")
+
+    def _repr_png_(self):
+        """The packing drawn (Jupyter shows it); None without matplotlib, and the one-line repr
+        is shown instead."""
+        try:
+            from . import plot
+            fig = plot.packing_figure(self)
+        except ImportError:
+            return None
+        import io
+
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=80, bbox_inches="tight", pad_inches=0.05)
+        return buf.getvalue()
 
     def __eq__(self, other) -> bool:
         return (isinstance(other, Packing) and np.array_equal(self.centers, other.centers)
@@ -533,7 +559,7 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
     centers, radii_all, code, supports, _ = _core.deposit(
         r, x, scene["width"], scene["theta"], scene["cohesion"], scene["gs"], scene["walls"],
         base.radii, base.centers, base.stop_code, base.supports, progress)
-    return Packing(centers, radii_all, code, supports, dict(scene, n=int(radii_all.size)))
+    return Packing._from_engine(centers, radii_all, code, supports, dict(scene, n=int(radii_all.size)))
 
 
 def _empty(scene) -> Packing:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -20,8 +21,22 @@ from .scene import Scene
 
 
 def _write_json(path, data):
+    """JSON with every NaN or infinity written as null (not measurable; a key beside it says
+    why), so that the file is valid JSON for every reader."""
     with atomic_path(path) as tmp, open(tmp, "w") as fh:
-        json.dump(_jsonable(data), fh, indent=2, default=_default)
+        json.dump(_finite(_jsonable(data)), fh, indent=2, default=_default, allow_nan=False)
+
+
+def _finite(obj):
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, (float, np.floating)) and not math.isfinite(float(obj)):
+        return None
+    if isinstance(obj, np.ndarray):
+        return _finite(obj.tolist())
+    return obj
 
 
 def _default(obj):

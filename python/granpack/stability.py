@@ -1,7 +1,8 @@
 """Static stability of a whole packing (SPEC section 7.1): can rigid disks with Coulomb contacts
 (friction angle theta, cohesion C, no tension) hold the packing in equilibrium under its weight?
 
-With method "auto" (the default, without ``warm``) a fast route runs first: a point of the
+With method "auto" (the default; with ``warm``, only when the warm start does not apply) a
+fast route runs first: a point of the
 same feasibility problem (cone-edge forces within their bounds that balance every disk) by
 Douglas-Rachford splitting between the equilibrium's affine set, projected onto exactly through
 one sparse LDLT factorisation of A A^T, and the bounds (clipping), with Anderson acceleration
@@ -532,39 +533,83 @@ _SPLIT_PATIENCE = 300   # ... stopping when the residual has not fallen tenfold 
 _SPLIT_TOL = 1e-8       # its residual (of each disk's load) before the forces are polished
 _SPLIT_MEMORY = 5       # Anderson acceleration over the last 5 steps (fewer iterations, measured:
                         # bench/results/check-splitting.md)
+# A point is polished only when no disk's equations are off by more than _SPLIT_OFFER of its
+# load. A Newton step of the polish costs about one factorisation (0.04-0.4 s at 10^4 disks,
+# ~10 s on a 10^5-disk lattice) and a splitting iteration one solve with the kept factor, so
+# small packings are polished early (a marginally stable settled 10^4 packing: from 0.96 after
+# 25 iterations, in 12 Newton steps, where the splitting alone needs ~1500 iterations; a stable
+# 10^4 deposit from 69 in 23 steps) and large ones only once nearly converged. On unstable
+# packings the equations stay off by more (230 on a 10^4 deposit): a point still off by more
+# than 100 after 100 iterations ends the splitting, and the LP decides.
+_SPLIT_OFFER = {"small": 100.0, "large": 1e-2}
+_SPLIT_SMALL = 20000    # disks
+_SPLIT_NEWTON = 30      # Newton steps of a polish at most (those that verified took 3-26)
+
+
+class _NoProof(Exception):
+    """The splitting gives up (raised from its offer, through the C++ kernel)."""
 
 
 def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, weight, total,
                          timings, t0):
-    """The fast route to a stable verdict: forces in their cones that balance every disk, found
-    by Douglas-Rachford splitting (``_core.find_feasible``), polished onto exact equilibrium and
-    verified. Returns the StabilityResult, or None when it proves nothing (unstable packings,
-    and stable ones it does not resolve): then the LP decides."""
+    """The fast route to a stable verdict: forces in their cones that balance every disk.
+    Douglas-Rachford splitting (``_core.find_feasible``) offers its point after 25, 100, 400,
+    1600 iterations; each offer near enough (every disk's equations within _SPLIT_OFFER of its
+    load) is polished onto exact equilibrium by affine-scaling Newton steps
+    (``_core.project_forces``) and verified; the first that verifies ends the run. Returns the
+    StabilityResult, or None when it proves nothing (unstable packings, and stable ones it does
+    not resolve): then the LP decides."""
     from . import _core, certificate
 
     t = time.perf_counter()
-    x, rep = _core.find_feasible(As.indptr.astype(np.int64), As.indices.astype(np.int64),
-                                 As.data, As.shape[0], b, lo, up, _SPLIT_MAX_ITER, _SPLIT_TOL,
-                                 1.0, _SPLIT_PATIENCE, _SPLIT_MEMORY)
-    timings["splitting"] = time.perf_counter() - t
-    timings["splitting_iterations"] = rep["iterations"]
-    if rep["status"] != "converged":
-        return None
     m = len(c)
-    parts = x.reshape(len(cols), m) * wbar
-    N = np.maximum(sum(cn * q for (cn, _), q in zip(cols, parts)), 0.0)
-    T = sum(ct * q for (_, ct), q in zip(cols, parts))
-    v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
-    if not v.ok:
-        N, T, _, _ = _core.project_forces(
-            packing.radii, weight, np.ascontiguousarray(f), rotation == "free",
-            float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
-            np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, 20,
-            0.1 * certificate.TOLERANCE)
+    mu = float(np.tan(packing.theta))
+    nx, ny = np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1])
+    fc = np.ascontiguousarray(f)
+    found = {}
+
+    def forces(x):
+        parts = x.reshape(len(cols), m) * wbar
+        N = np.maximum(sum(cn * q for (cn, _), q in zip(cols, parts)), 0.0)
+        return N, sum(ct * q for (_, ct), q in zip(cols, parts))
+
+    threshold = _SPLIT_OFFER["small" if packing.n <= _SPLIT_SMALL else "large"]
+    offers = [0]
+
+    def offer(x, residual):
+        offers[0] += 1
+        if offers[0] >= 2 and residual > _SPLIT_OFFER["small"]:
+            raise _NoProof  # still far off after 100 iterations: unstable, most likely
+        if residual > threshold:
+            return False
+        N, T = forces(x)
         v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
         if not v.ok:
-            timings["splitting_unverified"] = time.perf_counter() - t
-            return None
+            N, T, _, _ = _core.project_forces(packing.radii, weight, fc, rotation == "free", mu,
+                                              packing.cohesion, c.i, c.j, nx, ny, N, T,
+                                              _SPLIT_NEWTON, 0.1 * certificate.TOLERANCE)
+            v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
+        timings["splitting_offers"] = timings.get("splitting_offers", 0) + 1
+        if v.ok:
+            found.update(N=N, T=T, v=v)
+        return v.ok
+
+    try:
+        x, rep = _core.find_feasible(As.indptr.astype(np.int64), As.indices.astype(np.int64),
+                                     As.data, As.shape[0], b, lo, up, _SPLIT_MAX_ITER, _SPLIT_TOL,
+                                     1.0, _SPLIT_PATIENCE, _SPLIT_MEMORY, offer, 25)
+    except _NoProof:
+        timings["splitting"] = timings["splitting_unverified"] = time.perf_counter() - t
+        timings["splitting_iterations"] = 100
+        return None
+    timings["splitting"] = time.perf_counter() - t
+    timings["splitting_iterations"] = rep["iterations"]
+    if rep["status"] == "converged" and not found:
+        offer(x, 0.0)  # converged between offers: polish and verify it the same way
+    if not found:
+        timings["splitting_unverified"] = time.perf_counter() - t
+        return None
+    N, T, v = found["N"], found["T"], found["v"]
     n, dof = packing.n, As.shape[0] // packing.n
     net = f[:, :dof].copy()
     if dof == 3:
@@ -595,7 +640,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     also roll: a moment equation per disk). loads: None (self-weight) or what
     ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of Fx, Fy, M). theta, C and Gs come
     from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
-    method: "auto" (the splitting route first when no ``warm`` is given, see the module's
+    method: "auto" (the splitting route first unless a ``warm`` start applies, see the module's
     docstring; then the LP as "lp"), "lp" (the LP alone), HiGHS's "simplex", "ipm", "dual"
     (the slack LP through its dual by the dual simplex). "lp" uses the interior point for the
     feasibility LP; for the slack LP the interior point with crossover with rotation "locked";
@@ -658,11 +703,6 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     t1 = time.perf_counter()
     timings = {"assemble": t1 - t0}
 
-    if fast and warm is None:
-        proved = _proved_by_splitting(packing, c, f, rotation, As, b, lo_s, up_s, cols, wbar,
-                                      weight, total, timings, t0)
-        if proved is not None:
-            return proved
     x = None
     # A warm start that applies goes straight to the slack LP (its simplex from the previous
     # basis decides stable ones too, fast); without one the feasibility LP runs first: on a
@@ -674,6 +714,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         if changed <= _WARM_MAX_CHANGED:  # else the interior point is faster (measured)
             start = mapped
             timings["warm_mapped"] = time.perf_counter() - t1
+    if fast and start is None:  # no warm start that applies: the splitting may prove it
+        proved = _proved_by_splitting(packing, c, f, rotation, As, b, lo_s, up_s, cols, wbar,
+                                      weight, total, timings, t0)
+        if proved is not None:
+            return proved
     if feasibility_first and start is None:
         zero = np.zeros(A.shape[1])
         status = None

@@ -12,7 +12,7 @@
 
 namespace granpack {
 
-enum class FeasibilityStatus { Converged, Stalled, MaxIter, Interrupted, Singular };
+enum class FeasibilityStatus { Converged, Stalled, MaxIter, Interrupted, Singular, Accepted };
 
 struct FeasibilityReport {
   FeasibilityStatus status = FeasibilityStatus::MaxIter;
@@ -30,11 +30,15 @@ constexpr int kReportEvery = 10;
 // tenth over `patience` iterations (Stalled), after max_iter (MaxIter), or when interrupt()
 // returns true (checked every kReportEvery iterations). relax in (0, 2): the step of the
 // relaxed iteration (1: plain Douglas-Rachford). memory: Anderson acceleration over that many
-// past steps (0: none).
+// past steps (0: none). accept(x, residual), if given, is offered the current point at
+// iterations first_offer, 4 first_offer, 16 first_offer, ...: true ends the run (Accepted) with
+// that point -- the caller may finish it another way (a Newton polish) and keep it.
 FeasibilityReport find_feasible(size_t rows, size_t cols, const int64_t* indptr,
                                 const int64_t* indices, const double* values, const double* b,
                                 const double* lo, const double* hi, double* x, int max_iter,
                                 double tol, double relax, int patience, int memory,
-                                const std::function<bool()>& interrupt = {});
+                                const std::function<bool()>& interrupt = {},
+                                const std::function<bool(const double*, double)>& accept = {},
+                                int first_offer = 25);
 
 }  // namespace granpack
