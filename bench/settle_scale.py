@@ -1,5 +1,5 @@
 """settle against N: pack(N, "S", theta=0.4, seed=1) (the README's scene) settled with each
-rotation, one run each (the machine is shared: indicative). Columns: rounds, time, stop reason,
+rotation, one run each (the machine is shared: indicative), at most LIMIT = 600 s each. Columns: rounds, time, stop reason,
 how the final check proved the result (the splitting route, or the LP), and its time.
 
     python bench/settle_scale.py [N ...]      # default 1000 10000; writes
@@ -15,6 +15,9 @@ from pathlib import Path
 
 import granpack
 from granpack.settle import settle
+from granpack.stability import StabilityError
+
+LIMIT = 600  # s per settle
 
 
 def main(argv):
@@ -24,7 +27,13 @@ def main(argv):
         p = granpack.pack(n, "S", theta=0.4, seed=1)
         for rot in ("free", "locked"):
             t = time.perf_counter()
-            q, rec = settle(p, rotation=rot, time_limit=3000)
+            try:
+                q, rec = settle(p, rotation=rot, time_limit=LIMIT)
+            except StabilityError as e:
+                rows.append((n, rot, e.record.rounds if e.record else "-",
+                             f"{time.perf_counter() - t:.0f}", f"not stable in {LIMIT} s", "-", "-"))
+                print(rows[-1], flush=True)
+                continue
             dt = time.perf_counter() - t
             tm = rec.final.timings
             how = "splitting" if "splitting" in tm and "feasibility" not in tm and "slack" not in tm \

@@ -118,3 +118,17 @@ def test_a_frictional_box_the_rounds_leave_unstable_ends_stable():
     assert oracle.check(q, "free")[0]
     assert_settled_geometry(q)
     assert rec.final.certificate.ok
+
+
+def test_a_failed_descent_step_carries_the_packing_and_record(monkeypatch):
+    """A HiGHS failure inside the descent ends settle with a StabilityError that carries what
+    settling had reached (as last checked) and a record ending in "error"."""
+    p = granpack.pack(300, "S", theta=0.0, seed=1)  # the rounds leave it unstable
+
+    def failing(*args, **kw):
+        raise stability.StabilityError("settle: HiGHS could not solve a descent step: status 'Unknown'")
+
+    monkeypatch.setattr(_descent, "step", failing)
+    with pytest.raises(stability.StabilityError, match="descent step") as e:
+        granpack.settle(p, time_limit=600)
+    assert e.value.record.stop_reason == "error" and e.value.packing.n == p.n

@@ -230,17 +230,19 @@ def test_frictionless_heap_stands_at_sixty_degrees():
     assert a["left"] == pytest.approx(60, abs=4) and a["right"] == pytest.approx(60, abs=4)
 
 
-def test_a_flank_that_cannot_be_fitted_says_so_and_no_heap_is_an_error():
+def test_a_flank_that_cannot_be_fitted_says_so():
     """Issue 17: NaN flanks came back without a word. A flank with fewer than 3 points in the
-    band is NaN with a note, the mean is the other flank's; no flank at all is a ValueError."""
+    band is NaN with a note, the mean is the other flank's; with no flank at all the mean is
+    NaN with a note too."""
     p = granpack.pack(8, "S", r_max=0.03, theta=0.4, walls=False, drop_window=(0.45, 0.55), seed=5)
     a = measure.angle_of_repose(p)
     assert math.isnan(a["right"]) and math.isnan(a["right_stderr"]) and "right_note" in a
     assert "2 surface points" in a["right_note"] and "left_note" not in a
     assert a["mean"] == a["left"] and math.isfinite(a["left"])
     for q in (granpack.deposit([0.1], [0.5]), granpack.deposit([0.1] * 5, [0.1, 0.3, 0.5, 0.7, 0.9])):
-        with pytest.raises(ValueError, match="neither flank"):
-            measure.angle_of_repose(q)
+        b = measure.angle_of_repose(q)
+        assert math.isnan(b["mean"]) and "neither flank" in b["mean_note"]
+        assert "left_note" in b and "right_note" in b
 
 
 # -- random numbers ----------------------------------------------------------------------------

@@ -184,8 +184,8 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
 
     A flank with fewer than 3 surface points in the band cannot be fitted: its angle and
     stderr are NaN ("not measurable"), ``{flank}_note`` says why, and ``mean`` is the other
-    flank's. When neither flank can be fitted (a heap too small, or no heap) it is a
-    ValueError. In results files (``granpack run``) NaN is written as null."""
+    flank's. When neither flank can be fitted (a heap too small, or a tower) ``mean`` is NaN
+    too, with ``mean_note``. In results files (``granpack run``) NaN is written as null."""
     x, h = surface_profile(packing)
     top = h.max()
     k = int(np.argmax(h))
@@ -203,11 +203,11 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
         out[f"{name}_stderr"] = math.degrees(err / (1 + slope * slope))
         out[f"{name}_line"] = (float(coef[0]), float(coef[1]))  # height = a x + b, for figures
     sides = [v for v in (out["left"], out["right"]) if math.isfinite(v)]
+    out["mean"] = float(np.mean(sides)) if sides else math.nan
     if not sides:
-        raise ValueError(f"angle_of_repose: neither flank of this packing ({packing.n} disks) has "
-                         f"3 surface points between {band[0]:g} and {band[1]:g} of its height: "
-                         "too small (or too steep) a heap to measure with this band")
-    out["mean"] = float(np.mean(sides))
+        out["mean_note"] = (f"not measurable: neither flank has 3 surface points between "
+                            f"{band[0]:g} and {band[1]:g} of the height (a heap too small, or a "
+                            "tower)")
     out["spread"] = abs(out["left"] - out["right"]) / 2  # NaN unless both flanks were fitted
     out["height"] = float(top)
     return out

@@ -338,8 +338,12 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
             if progress is not None:
                 progress(rows[-1][0], dict(zip(_ROW_KEYS, rows[-1])))
 
-        current, res, reason = _descent.descend(current, res, rotation, max_steps=max_steps,
-                                                deadline=t0 + time_limit, record=record)
+        try:
+            current, res, reason = _descent.descend(current, res, rotation, max_steps=max_steps,
+                                                    deadline=t0 + time_limit, record=record)
+        except stability.StabilityError as e:  # HiGHS failed a step or a check
+            e.packing, e.record = current, _record(rows, res, "error", rotation)
+            raise
     record = _record(rows, res, reason, rotation)
     if reason == "time_limit":
         err = stability.StabilityError(
