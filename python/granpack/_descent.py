@@ -230,7 +230,9 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
     def checked():
         nonlocal current, res, since
         trial = Packing(c, r, current.stop_code, current.supports, packing.params, packing.draws)
-        res = stability.check(trial, rotation=rotation,
+        # the LP alone: these packings are nearly stable, where the splitting's polish tries
+        # and fails (measured: settling pack(300, "S", theta=0) took 3.9 s with it, 2.2 s without)
+        res = stability.check(trial, rotation=rotation, method="lp",
                               time_limit=max(deadline - time.perf_counter(), 1e-3))
         code, sup = rest_supports(trial, res)
         current = Packing(c, r, code, sup, packing.params, packing.draws)

@@ -554,9 +554,10 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
                          timings, t0):
     """The fast route to a stable verdict: forces in their cones that balance every disk.
     Douglas-Rachford splitting (``_core.find_feasible``) offers its point after 25, 100, 400,
-    1600 iterations; each offer near enough (every disk's equations within _SPLIT_OFFER of its
-    load) is polished onto exact equilibrium by affine-scaling Newton steps
-    (``_core.project_forces``) and verified; the first that verifies ends the run. Returns the
+    1600 iterations; the first offer near enough (every disk's equations within _SPLIT_OFFER of
+    its load) is polished onto exact equilibrium by affine-scaling Newton steps
+    (``_core.project_forces``) and verified: if it verifies, that is the verdict; if not, the
+    splitting gives up (as it does when still far off after 100 iterations). Returns the
     StabilityResult, or None when it proves nothing (unstable packings, and stable ones it does
     not resolve): then the LP decides."""
     from . import _core, certificate
@@ -590,9 +591,10 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
                                               _SPLIT_NEWTON, 0.1 * certificate.TOLERANCE)
             v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
         timings["splitting_offers"] = timings.get("splitting_offers", 0) + 1
-        if v.ok:
-            found.update(N=N, T=T, v=v)
-        return v.ok
+        if not v.ok:  # a polish that fails means an unstable (or marginal) packing, most likely:
+            raise _NoProof  # one such costs up to 30 factorisations, so the LP decides now
+        found.update(N=N, T=T, v=v)
+        return True
 
     try:
         x, rep = _core.find_feasible(As.indptr.astype(np.int64), As.indices.astype(np.int64),
@@ -600,12 +602,14 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
                                      1.0, _SPLIT_PATIENCE, _SPLIT_MEMORY, offer, 25)
     except _NoProof:
         timings["splitting"] = timings["splitting_unverified"] = time.perf_counter() - t
-        timings["splitting_iterations"] = 100
         return None
     timings["splitting"] = time.perf_counter() - t
     timings["splitting_iterations"] = rep["iterations"]
     if rep["status"] == "converged" and not found:
-        offer(x, 0.0)  # converged between offers: polish and verify it the same way
+        try:
+            offer(x, 0.0)  # converged between offers: polish and verify it the same way
+        except _NoProof:
+            pass
     if not found:
         timings["splitting_unverified"] = time.perf_counter() - t
         return None
