@@ -147,22 +147,28 @@ def _load_scale(f, radii, dof):
     return np.where(s > 0, s, mean)
 
 
-def _certified(packing, c, f, rotation, N, T, scale):
-    """The forces of a stable verdict, checked by certificate.verify; if they fail (the LP's
-    tolerances are loose at extreme theta or loads), first corrected onto exact equilibrium
-    inside their cones (``_core.project_forces``), then checked again. Raises StabilityError
-    when they still fail: the LP said stable but its forces do not prove it."""
+def _polished(packing, c, f, rotation, N, T, scale, newton=20):
+    """(N, T, first verification, final verification): the forces checked by
+    certificate.verify; if they fail, first corrected onto exact equilibrium inside their cones
+    (``_core.project_forces``, at most ``newton`` steps) and checked again."""
     from . import _core, certificate
 
     v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
     if v.ok:
-        return N, T, v
+        return N, T, v, v
     N2, T2, _, _ = _core.project_forces(
         packing.radii, scale, np.ascontiguousarray(f), rotation == "free",
         float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
-        np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, 20,
+        np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, newton,
         0.1 * certificate.TOLERANCE)
-    v2 = certificate.verify(packing, c.i, c.j, N2, T2, rotation=rotation, loads=f)
+    return N2, T2, v, certificate.verify(packing, c.i, c.j, N2, T2, rotation=rotation, loads=f)
+
+
+def _certified(packing, c, f, rotation, N, T, scale):
+    """The forces of a stable verdict, verified (and polished if the LP's tolerances were loose,
+    at extreme theta or loads; see _polished). Raises StabilityError when they still fail: the
+    LP said stable but its forces do not prove it."""
+    N2, T2, v, v2 = _polished(packing, c, f, rotation, N, T, scale)
     if v2.ok:
         return N2, T2, v2
     raise StabilityError(f"the LP found the packing stable, but its forces fail the independent "
@@ -560,13 +566,10 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
     splitting gives up (as it does when still far off after 100 iterations). Returns the
     StabilityResult, or None when it proves nothing (unstable packings, and stable ones it does
     not resolve): then the LP decides."""
-    from . import _core, certificate
+    from . import _core
 
     t = time.perf_counter()
     m = len(c)
-    mu = float(np.tan(packing.theta))
-    nx, ny = np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1])
-    fc = np.ascontiguousarray(f)
     found = {}
 
     def forces(x):
@@ -583,13 +586,7 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
             raise _NoProof  # still far off after 100 iterations: unstable, most likely
         if residual > threshold:
             return False
-        N, T = forces(x)
-        v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
-        if not v.ok:
-            N, T, _, _ = _core.project_forces(packing.radii, weight, fc, rotation == "free", mu,
-                                              packing.cohesion, c.i, c.j, nx, ny, N, T,
-                                              _SPLIT_NEWTON, 0.1 * certificate.TOLERANCE)
-            v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
+        N, T, _, v = _polished(packing, c, f, rotation, *forces(x), weight, _SPLIT_NEWTON)
         timings["splitting_offers"] = timings.get("splitting_offers", 0) + 1
         if not v.ok:  # a polish that fails means an unstable (or marginal) packing, most likely:
             raise _NoProof  # one such costs up to 30 factorisations, so the LP decides now
