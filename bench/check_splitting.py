@@ -13,7 +13,7 @@ Each time is the median of --reps runs (one run at 10^5). Columns: the verdict, 
 iterations, and the share of it spent factorising A A^T.
 
     python bench/check_splitting.py [--reps 3] [--settled FILE.npz ...] [--big]
-        # writes bench/results/check-splitting.md; --big adds the 10^5 lattice
+        # writes bench/results/check-splitting.md; --big adds the 10^5 lattice (rotation locked)
 """
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def main():
     cases.append(("deposit 10^4, theta 0.4, free (unstable)",
                   granpack.pack(10000, "S", r_max=0.008, theta=0.4, seed=1), "free"))
     if a.big:
-        cases.append(("lattice 316 x 316", lattice(316), "free"))
+        cases.append(("lattice 316 x 316, locked", lattice(316), "locked"))
     rows = []
     for name, p, rot in cases:
         reps = 1 if p.n > 50000 else a.reps

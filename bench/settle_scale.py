@@ -2,8 +2,9 @@
 rotation, one run each (the machine is shared: indicative), at most LIMIT = 600 s each. Columns: rounds, time, stop reason,
 how the final check proved the result (the splitting route, or the LP), and its time.
 
-    python bench/settle_scale.py [N ...]      # default 1000 10000; writes
+    python bench/settle_scale.py [N ...] [--free-above K]  # default 1000 10000; writes
                                               # bench/results/settle-scale.md
+    (--free-above K: above K disks, rotation "free" only)
 """
 from __future__ import annotations
 
@@ -21,11 +22,17 @@ LIMIT = 600  # s per settle
 
 
 def main(argv):
+    cmd = " ".join(argv)
+    free_above = float("inf")
+    if "--free-above" in argv:
+        k = argv.index("--free-above")
+        free_above = int(float(argv[k + 1]))
+        argv = argv[:k] + argv[k + 2:]
     sizes = [int(float(a)) for a in argv] or [1000, 10000]
     rows = []
     for n in sizes:
         p = granpack.pack(n, "S", theta=0.4, seed=1)
-        for rot in ("free", "locked"):
+        for rot in ("free",) if n > free_above else ("free", "locked"):
             t = time.perf_counter()
             try:
                 q, rec = settle(p, rotation=rot, time_limit=LIMIT)
@@ -43,7 +50,7 @@ def main(argv):
             print(rows[-1], flush=True)
     lines = ["# settle against N", "",
              f"{platform.node()}, {platform.processor() or platform.machine()}, {date.today()}; "
-             f"`python bench/settle_scale.py {' '.join(argv)}`", "",
+             f"`python bench/settle_scale.py {cmd}`", "",
              "| N | rotation | rounds | s | stop reason | final check by | final check s |",
              "|---:|---|---:|---:|---|---|---:|"]
     lines += ["| " + " | ".join(str(v) for v in r) + " |" for r in rows]

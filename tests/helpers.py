@@ -58,8 +58,8 @@ def scene_scale(p: granpack.Packing) -> float:
 
 
 def touch_tol(r_sum, scale):
-    """The README's touching rule, written out here: 1e-9 (r_i + r_j) + 64 units of 2^-52 of the
-    scene scale (a boundary counts as radius 0)."""
+    """The touching rule of docs/limits.md, written out here: 1e-9 (r_i + r_j) + 64 units of
+    2^-52 of the scene scale (a boundary counts as radius 0)."""
     return 1e-9 * r_sum + 64 * ULP * scale
 
 

@@ -254,8 +254,8 @@ def test_example_scene_has_every_key_and_runs(tmp_path, capsys):
     f.write_text(text)
     assert cli.main(["run", str(f), "--set", "pack.n=80", "--set", "figures.dpi=40",
                      "--out", str(tmp_path / "o"), "--quiet"]) == 0
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
-    assert text in readme  # the README documents the format with this very text
+    page = (Path(__file__).resolve().parent.parent / "docs" / "cli.md").read_text()
+    assert text in page  # the docs document the format with this very text
 
 
 @pytest.mark.parametrize("command", [["run"], ["reproduce", "--seeds", "2"], ["sweep", "SWEEP"]])

@@ -1,4 +1,4 @@
-"""The engine's numerical limits (README, "Numerical limits"): what double precision can do is
+"""The engine's numerical limits (docs/limits.md): what double precision can do is
 done exactly, the rest is refused with a ValueError naming the parameter; no input crashes the
 C++ entry points (each hazardous call runs in a subprocess, so a crash is a failure, not the
 end of the run); deposition and contacts share one touching rule."""

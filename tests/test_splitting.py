@@ -148,3 +148,32 @@ def test_offers_come_at_25_100_400_and_can_end_the_run():
 
     with pytest.raises(ZeroDivisionError, match="from the offer"):
         feasible(A, [-1.0, 1.0], np.zeros(3), np.full(3, np.inf), accept=boom, **infeasible)
+
+
+def test_a_slow_first_newton_step_defers_the_polish(settled, monkeypatch):
+    """Above _SPLIT_SMALL disks an early polish whose first Newton step is slow (made slow here)
+    is dropped; the splitting goes on and polishes within _SPLIT_NEAR, and still proves it."""
+    import time
+
+    real = _core.project_forces
+    calls = []
+
+    def slow(*args):
+        calls.append(args[-2])
+        if args[-2] == 1:
+            time.sleep(0.5)
+        return real(*args)
+
+    monkeypatch.setattr(_core, "project_forces", slow)
+    monkeypatch.setattr(stability, "_SPLIT_SMALL", 0)
+    deferred = proved = 0
+    for q, rot in settled:
+        calls.clear()
+        res = stability.check(q, rotation=rot)
+        assert res.stable and res.certificate.ok
+        if calls:  # (some converge before the first offer: nothing to polish)
+            assert res.timings.get("splitting_polish_slow") == 1, (res.timings, calls)
+            assert calls[0] == 1
+            deferred += 1
+            proved += "feasibility" not in res.timings
+    assert deferred >= 2 and proved >= 1  # (others stall short of _SPLIT_NEAR: the LP decides)

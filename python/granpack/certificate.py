@@ -25,9 +25,27 @@ TOLERANCE = 1e-9  # relative: of each disk's load scale (forces) and of r_i + r_
 
 @dataclass(frozen=True)
 class Verification:
-    """What ``verify`` found. ``ok`` is the verdict; the rest are the worst values over the
-    packing, each relative (forces over the disk's load scale, gaps over r_i + r_j or r_i),
-    and ``reason`` names the first failed condition ("" when ok)."""
+    """What ``verify`` found.
+
+    ``ok`` is the verdict; the rest are the worst values over the packing, each relative
+    (forces over the disk's load scale, gaps over r_i + r_j or r_i), and ``reason`` names the
+    first failed condition ("" when ok).
+
+    Attributes
+    ----------
+    ok : bool
+    equilibrium : float
+        Largest ``|sum of contact forces + applied load|`` over the scale.
+    tension : float
+        Largest -N over the scale (0 if none).
+    cone : float
+        Largest ``|T| - N tan(theta) - C`` over the scale (<= 0 inside).
+    gap : float
+        Largest gap of a pair that carries a force.
+    overlap : float
+        Largest overlap of any two disks, or of a disk and a boundary.
+    reason : str
+    """
 
     ok: bool
     equilibrium: float   # largest |sum of contact forces + applied load| over the scale
@@ -71,10 +89,44 @@ def _largest_overlap(centers: np.ndarray, radii: np.ndarray, width: float, walls
 
 
 def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLERANCE) -> Verification:
-    """Do the forces N, T on the pairs (i, j) (j >= 0 a disk; -1 the floor, -2 the left wall,
-    -3 the right wall; N along the normal from i to j, T along t = (-n_y, n_x)) prove the
-    packing stable under ``loads`` (None: self-weight; else an (n, 3) array Fx, Fy, M)? Pairs
-    with N = T = 0 need not touch. Returns a Verification; never raises on forces that fail."""
+    """Do the forces N, T on the pairs (i, j) prove the packing stable under ``loads``?
+
+    Checked from the centres and radii alone: every pair carrying a force touches, no two
+    disks overlap, N >= 0 and ``|T| <= N tan(theta) + C``, and every disk's equations hold, each to
+    ``tol`` of the disk's load scale. Pairs with N = T = 0 need not touch.
+
+    Parameters
+    ----------
+    packing : Packing
+    i, j : (M,) array_like of int
+        The pairs: j >= 0 a disk; -1 the floor, -2 the left wall, -3 the right wall.
+    N, T : (M,) array_like of float
+        N along the normal from i to j, T along t = (-n_y, n_x).
+    rotation : {"locked", "free"}
+        "free" checks the moment equations too.
+    loads : (n, 3) array_like, optional
+        Fx, Fy, M per disk; None: self-weight.
+    tol : float, default TOLERANCE
+
+    Returns
+    -------
+    Verification
+        Never raises on forces that fail: ``ok`` is False and ``reason`` says why.
+
+    Raises
+    ------
+    ValueError
+        A bad ``rotation`` or arrays that do not match.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import certificate, stability
+    >>> p = granpack.deposit([0.05] * 3, [0.2, 0.3, 0.25], width=0.5, theta=0.4)
+    >>> res = stability.check(p, rotation="locked")
+    >>> certificate.verify(p, res.i, res.j, res.N, res.T, rotation="locked").ok
+    True
+    """
     if rotation not in ("locked", "free"):
         raise ValueError(f"rotation must be 'locked' or 'free', got {rotation!r}")
     c = np.asarray(packing.centers, dtype=float)

@@ -14,9 +14,21 @@ _KIND_OF_ID = {_core.FLOOR: 1, _core.LEFT_WALL: 2, _core.RIGHT_WALL: 3}
 
 @dataclass(frozen=True)
 class Contacts:
-    """M contacts. ``i`` is a disk; ``j`` is a later disk (j > i) or FLOOR (-1), LEFT_WALL (-2),
-    RIGHT_WALL (-3); ``kind`` says which in words; ``normal`` (M, 2) is the unit vector from disk
-    i towards j (or into the floor or wall); ``gap`` is the surface gap (negative: overlap)."""
+    """M contacts of a packing (``Packing.contacts()``).
+
+    Attributes
+    ----------
+    i : (M,) ndarray of int
+        A disk.
+    j : (M,) ndarray of int
+        A later disk (j > i) or FLOOR (-1), LEFT_WALL (-2), RIGHT_WALL (-3).
+    kind : (M,) ndarray of str
+        Which, in words ("disk", "floor", "left wall", "right wall").
+    normal : (M, 2) ndarray of float
+        The unit vector from disk i towards j (or into the floor or wall).
+    gap : (M,) ndarray of float
+        The surface gap (negative: overlap).
+    """
 
     i: np.ndarray
     j: np.ndarray
@@ -25,6 +37,8 @@ class Contacts:
 
     @property
     def kind(self) -> np.ndarray:
+        """What each contact's j is, in words.
+        """
         code = np.zeros(self.j.size, dtype=np.int8)
         for ident, k in _KIND_OF_ID.items():
             code[self.j == ident] = k
@@ -38,7 +52,17 @@ class Contacts:
         return f"Contacts({len(self)}: {', '.join(f'{c} {k}' for k, c in zip(kinds, counts))})"
 
     def per_disk(self, n: int) -> np.ndarray:
-        """Number of contacts of each of n disks (boundaries included)."""
+        """Number of contacts of each of n disks (boundaries included).
+
+        Parameters
+        ----------
+        n : int
+            The number of disks.
+
+        Returns
+        -------
+        (n,) ndarray of int
+        """
         return np.bincount(self.i, minlength=n) + np.bincount(self.j[self.j >= 0], minlength=n)
 
 
@@ -49,9 +73,36 @@ REL_TOL = _core.CONTACT_TOLERANCE
 
 
 def find(packing, rel_tol: float | None = None) -> Contacts:
-    """Contacts with gap <= rel_tol * (r_i + r_j) between disks (rel_tol * r_i to floor and walls),
-    plus the rounding allowance of the scene (see README, Numerical limits). The default rel_tol is
-    the engine's own, so every support a disk recorded at deposition is among the contacts."""
+    """The contacts of a packing.
+
+    Contacts have a gap of at most ``rel_tol * (r_i + r_j)`` between disks (``rel_tol * r_i``
+    to floor and walls), plus the rounding allowance of the scene (see the docs, "Numerical
+    limits"). The default ``rel_tol`` is the engine's own, so every support a disk recorded at
+    deposition is among the contacts.
+
+    Parameters
+    ----------
+    packing : Packing
+    rel_tol : float, optional
+        Default ``REL_TOL``.
+
+    Returns
+    -------
+    Contacts
+
+    Raises
+    ------
+    ValueError
+        A bad ``rel_tol``, or two disks with identical centres (named).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import contacts
+    >>> p = granpack.deposit([0.05] * 3, [0.2, 0.3, 0.25], width=0.5)
+    >>> contacts.find(p)
+    Contacts(5: 3 disk, 2 floor)
+    """
     rel_tol = REL_TOL if rel_tol is None else _validate.real("rel_tol", rel_tol, lo=0, hi=1)
     i, j, nx, ny, gap = _core.find_contacts(packing.centers, packing.radii, packing.width,
                                             packing.walls, rel_tol)
@@ -62,8 +113,23 @@ _PARTNER = {_core.FLOOR: "the floor", _core.LEFT_WALL: "the left wall", _core.RI
 
 
 def refuse_overlaps(packing, contacts: Contacts, tol: float, who: str) -> None:
-    """ValueError naming the largest overlap when it exceeds ``tol`` of r_i + r_j (of r_i against
-    the floor or a wall); ``who`` says which call refuses."""
+    """Refuse a packing whose disks overlap by more than ``tol``.
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts
+    tol : float
+        The largest overlap allowed, as a fraction of r_i + r_j (of r_i against the floor or a
+        wall).
+    who : str
+        Which call refuses, for the message.
+
+    Raises
+    ------
+    ValueError
+        Naming the largest overlap, when it exceeds ``tol``.
+    """
     if not len(contacts):
         return
     r = packing.radii

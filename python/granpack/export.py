@@ -52,8 +52,17 @@ MAX_TYPES = 10**6  # size classes at most (more than any packing has disks to fi
 
 
 def box(p: Packing) -> tuple:
-    """(xlo, xhi, ylo, yhi): the walls, or the drop range widened to hold every disk; the floor
-    to the packed height."""
+    """The box written to files.
+
+    Parameters
+    ----------
+    p : Packing
+
+    Returns
+    -------
+    (xlo, xhi, ylo, yhi) : tuple of float
+        The walls, or the drop range widened to hold every disk; the floor to the packed height.
+    """
     if p.walls:
         xlo, xhi = 0.0, p.width
     else:
@@ -66,7 +75,27 @@ def box(p: Packing) -> tuple:
 
 
 def atom_types(p: Packing, types="size"):
-    """(type per disk, 1-based; one label per type) for the given rule (see the module doc)."""
+    """Atom types by a rule (see the module docstring).
+
+    Parameters
+    ----------
+    p : Packing
+    types : "size", "stop", int or sequence of float, default "size"
+        One type per distinct diameter, per stop reason, k size classes of equal width in
+        diameter, or a list of diameter edges.
+
+    Returns
+    -------
+    types : (N,) ndarray of int
+        The type of each disk, 1-based.
+    labels : list of str
+        One label per type.
+
+    Raises
+    ------
+    ValueError
+        A bad rule.
+    """
     d = 2 * p.radii
     if isinstance(types, str) and types == "size":
         values, t = np.unique(d, return_inverse=True)
@@ -108,9 +137,41 @@ def _header(p: Packing) -> str:
 def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
     """Write a 2-D LAMMPS data file, ``atom_style sphere`` (see the module docstring).
 
-    LAMMPS sets each atom's mass to 4/3 pi r^3 density, in 2-D too. ``mass="disk"`` (default)
-    writes density = 3 Gs / (4 r), so that the mass is granpack's Gs pi r^2 per unit thickness;
-    ``mass="sphere"`` writes density = Gs (the mass of a sphere of that radius)."""
+    LAMMPS sets each atom's mass to 4/3 pi r^3 density, in 2-D too.
+
+    Parameters
+    ----------
+    p : Packing
+    path : str or os.PathLike
+    types : "size", "stop", int or sequence of float, default "size"
+        The atom types (``atom_types``).
+    mass : {"disk", "sphere"}, default "disk"
+        "disk" writes density = 3 Gs / (4 r), so that the mass is granpack's Gs pi r^2 per
+        unit thickness; "sphere" writes density = Gs (the mass of a sphere of that radius).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (complete or not at all).
+
+    Raises
+    ------
+    ValueError
+        An empty packing, overlapping disks, or bad options.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export
+    >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = tmp.name
+    >>> path = export.lammps(p, os.path.join(d, "p.data"))
+    >>> export.read_lammps(path)["positions"].shape
+    (200, 3)
+    >>> tmp.cleanup()
+    """
     p = _check_packing(p)
     t, labels = atom_types(p, types)
     if mass == "disk":
@@ -141,9 +202,25 @@ def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
 
 
 def read_lammps(path) -> dict:
-    """A data file written by ``lammps`` (or any ``atom_style sphere`` file): ids, types,
-    diameter, density, positions (N, 3), image, box {xlo..zhi}, n_types (granpack.io's
-    ``lammps_data_arrays``; ``granpack.io.read_lammps_data`` gives a Packing)."""
+    """Read a data file written by ``lammps`` (or any ``atom_style sphere`` file).
+
+    ``granpack.io.read_lammps_data`` gives a Packing instead.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    dict
+        ``ids``, ``types``, ``diameter``, ``density``, ``positions`` (N, 3), ``image``, ``box``
+        {xlo .. zhi}, ``n_types`` (granpack.io's ``lammps_data_arrays``).
+
+    Raises
+    ------
+    ValueError
+        A damaged file, naming the file and the line.
+    """
     from .io import lammps_data_arrays
 
     return lammps_data_arrays(path)
@@ -151,7 +228,32 @@ def read_lammps(path) -> dict:
 
 # -- plain text (YADE / LIGGGHTS / MercuryDPM) and extended XYZ (OVITO) -------------------------
 def text(p: Packing, path) -> Path:
-    """``x y z r`` per disk (z = 0), after ``#`` comment lines (YADE's ``ymport.text``)."""
+    """Write ``x y z r`` per disk (z = 0), after ``#`` comment lines (YADE's ``ymport.text``,
+    LIGGGHTS, MercuryDPM).
+
+    Parameters
+    ----------
+    p : Packing
+    path : str or os.PathLike
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (complete or not at all).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export
+    >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = tmp.name
+    >>> path = export.text(p, os.path.join(d, "p.txt"))
+    >>> export.read_text(path).shape
+    (200, 4)
+    >>> tmp.cleanup()
+    """
     p = _check_packing(p)
     path = Path(path)
     with atomic_path(path) as tmp, open(tmp, "w") as fh:
@@ -162,15 +264,40 @@ def text(p: Packing, path) -> Path:
 
 
 def read_text(path) -> np.ndarray:
-    """(N, 4) array of x, y, z, r (granpack.io's ``text_rows``)."""
+    """Read a file written by ``text``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    (N, 4) ndarray of float
+        x, y, z, r (granpack.io's ``text_rows``).
+    """
     from .io import text_rows
 
     return text_rows(path)
 
 
 def xyz(p: Packing, path, *, types="size") -> Path:
-    """Extended XYZ: a count line, a comment line with Lattice (the box) and Properties, then
-    ``id species x y z radius stop`` per disk."""
+    """Write extended XYZ (OVITO, ASE).
+
+    A count line, a comment line with ``Lattice`` (the box) and ``Properties``, then
+    ``id species x y z radius stop`` per disk; species ``T1, T2, ...`` are the LAMMPS types.
+
+    Parameters
+    ----------
+    p : Packing
+    path : str or os.PathLike
+    types : "size", "stop", int or sequence of float, default "size"
+        As for ``lammps``.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (complete or not at all).
+    """
     p = _check_packing(p)
     t, _ = atom_types(p, types)
     xlo, xhi, ylo, yhi = box(p)
@@ -187,8 +314,19 @@ def xyz(p: Packing, path, *, types="size") -> Path:
 
 
 def read_xyz(path) -> dict:
-    """The columns of the first extended XYZ frame by their Properties names, and the Lattice
-    (granpack.io's ``xyz_frames``; ``granpack.io.read_xyz`` gives a Packing)."""
+    """Read the first frame of an extended XYZ file.
+
+    ``granpack.io.read_xyz`` gives a Packing instead.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    dict
+        The columns by their Properties names, and the Lattice (granpack.io's ``xyz_frames``).
+    """
     from .io import xyz_frames
 
     f = xyz_frames(path)[0]
@@ -232,7 +370,49 @@ def _contact_arrays(forces, pairs):
 
 
 def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
-    """Write a .vtu for ParaView (see the module docstring)."""
+    """Write a .vtu (VTK XML UnstructuredGrid) for ParaView, through meshio.
+
+    The disks are vertices (point data: radius, stop code, supports, disk id) and the contacts
+    are lines; each floor/wall contact ends on an extra point at the contact point (``is_disk``
+    = 0). See the module docstring.
+
+    Parameters
+    ----------
+    p : Packing
+    path : str or os.PathLike
+    frame : FrameResult, optional
+        Line data N, V, M_i, M_j, K, L_t of its members.
+    forces : mapping or object with array attributes, optional
+        Any per-contact arrays, with the pairs in ``i``/``j`` or in ``pairs``.
+    pairs : (i, j), optional
+        The contact pairs of ``forces``.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (complete or not at all).
+
+    Raises
+    ------
+    ValueError
+        An empty packing, both ``frame`` and ``forces``, or arrays that do not match.
+    ImportError
+        Without meshio (``pip install 'granpack[export]'``).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export
+    >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> d = tmp.name
+    >>> res = granpack.frame.analyze(p, G=1e6, nu=0.3, P=0.01)
+    >>> path = export.vtk(p, os.path.join(d, "p.vtu"), frame=res)
+    >>> path.suffix
+    '.vtu'
+    >>> tmp.cleanup()
+    """
     meshio = need("meshio")
     p = _check_packing(p)
     if p.n == 0:  # a .vtu of no points is not one meshio (or ParaView's reader) can read back
@@ -302,7 +482,27 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
 
 
 def write(p: Packing, path, to: str, **options) -> Path:
-    """Write in the named format: "lammps", "vtk", "xyz" or "yade" (plain text)."""
+    """Write in a named format.
+
+    Parameters
+    ----------
+    p : Packing
+    path : str or os.PathLike
+    to : {"lammps", "vtk", "xyz", "yade"}
+        "yade" is the plain text of ``text``.
+    **options
+        Passed to the writer.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (complete or not at all).
+
+    Raises
+    ------
+    ValueError
+        An unknown format.
+    """
     writers = {"lammps": lammps, "vtk": vtk, "xyz": xyz, "yade": text}
     if to not in writers:
         raise ValueError(f"to must be one of {', '.join(writers)}, got {to!r}")

@@ -30,30 +30,68 @@ from . import _core, _validate
 from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, fig12,  # noqa: F401
                     nodal)
 
+#: The fill-reducing orderings ``analyze`` takes (with ``METIS_ORDERINGS`` where the build found METIS).
 ORDERINGS = ("auto", "disk-amd", "nd", "amd", "natural")
 METIS_ORDERINGS = ("metis", "metis-dof")  # only where the build found METIS (cmeel-metis)
 if _core.HAVE_METIS:
     ORDERINGS += METIS_ORDERINGS
+#: A pivot ratio max K_kk/D_kk above this is a FrameWarning (above 1e12: a ValueError).
 PIVOT_WARN = 1e7
 MAX_REFINE = 10  # = kMaxRefine in the core: a second step already adds nothing (measured)
 MAX_CASE_ENTRIES = 2**27  # load cases x degrees of freedom solved at once: 2 GiB for f and u
-# The accuracy goals every solve is checked against (README, "Frame analysis"): above any of
-# them a FrameWarning names the likely cause.
+#: The accuracy goals every solve is checked against (docs: "Numerical limits", Frames): above
+#: any of them a FrameWarning names the likely cause.
 RESIDUAL_GOAL, BACKWARD_GOAL, EQUILIBRIUM_GOAL = 1e-8, 1e-14, 1e-9
 _TINY = np.finfo(np.float64).tiny
 
 
 class FrameWarning(UserWarning):
-    """The analysis finished but may be inaccurate: a pivot ratio above 1e7, or a residual,
-    backward error or equilibrium error above its goal (the message names the likely cause)."""
+    """The analysis finished but may be inaccurate.
+
+    Raised as a warning for a pivot ratio above 1e7, or a residual, backward error or
+    equilibrium error above its goal (the message names the likely cause).
+    """
 
 
 @dataclass
 class FrameResult:
-    """Per member: i, j (j < 0: a support, see granpack.FLOOR etc.), length, R_eff, a, K, L_t, E,
-    A, I, N, V, M_i, M_j. Per disk: u ((N, 3): u, v, rotation; (N, 2) for a truss; NaN for
-    disks left out of a truss), loads ((N, 3) applied). Per support member: reactions (rows of
-    Fx, Fy[, M]) and support_member (their member indices)."""
+    """The result of ``analyze``: member forces, displacements, reactions and the solve's checks.
+
+    Attributes
+    ----------
+    model : str
+        "frame" or "truss".
+    i, j : (M,) ndarray of int
+        The member's disks; j < 0 is a support (``granpack.FLOOR``, ``LEFT_WALL``,
+        ``RIGHT_WALL``).
+    length, R_eff, a, K, L_t, E, A, I : (M,) ndarray of float
+        Member properties (see ``members``).
+    N, V, M_i, M_j : (M,) ndarray of float
+        Axial force (tension positive), shear at end j along the member's local y, end moments.
+    u : ndarray of float
+        Per disk: (N, 3) u, v, rotation; (N, 2) for a truss; NaN for disks left out of a truss.
+    loads : (N, 3) ndarray of float
+        The applied nodal loads (Fx, Fy, M).
+    reactions : ndarray of float
+        One row per support member: Fx, Fy[, M], the forces the supports exert on the packing.
+    support_member : ndarray of int
+        The member index of each row of ``reactions``.
+    residual, backward_error, equilibrium_error : float
+        ``||Ku - f|| / ||f||``, ``||Ku - f|| / (||K|| ||u|| + ||f||)`` (inf-norms) and the
+        imbalance of loads and reactions (``equilibrium_error``).
+    residual_unrefined, backward_error_unrefined : float
+        The same before iterative refinement.
+    pivot_ratio : float
+        max K_kk / D_kk of the factorisation.
+    factor_nonzeros : int
+        Entries of the factor L.
+    excluded : ndarray of int
+        Disks left out of a truss.
+    lost_load : float
+        The load on excluded disks.
+    timings : dict
+        Seconds per phase.
+    """
 
     model: str
     i: np.ndarray
@@ -87,6 +125,8 @@ class FrameResult:
 
     @property
     def n_members(self) -> int:
+        """The number of members.
+        """
         return int(self.i.size)
 
     def __repr__(self) -> str:
@@ -96,6 +136,15 @@ class FrameResult:
                 f"backward error {self.backward_error:.1e}, equilibrium error {self.equilibrium_error:.1e})")
 
     def summary(self) -> dict:
+        """The result's scalars, for results files.
+
+        Returns
+        -------
+        dict
+            ``model``, ``members``, ``residual``, ``backward_error``, ``equilibrium_error``,
+            ``pivot_ratio``, ``factor_nonzeros``, ``excluded`` (a count), ``max_compression``,
+            ``max_tension`` and ``timings``.
+        """
         return {"model": self.model, "members": self.n_members, "residual": self.residual,
                 "backward_error": self.backward_error, "equilibrium_error": self.equilibrium_error,
                 "pivot_ratio": self.pivot_ratio, "factor_nonzeros": self.factor_nonzeros,
@@ -147,7 +196,44 @@ def _check_packing(packing):
 
 
 def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
-    """Member properties of every contact (a dict of arrays), before any analysis."""
+    """Member properties of every contact, before any analysis.
+
+    Parameters
+    ----------
+    packing : Packing
+    G : float
+        Shear modulus of the disks' material (force per length), > 0.
+    nu : float
+        Poisson's ratio, in (-1, 0.5].
+    P : float or (M,) array_like
+        The assumed contact force of the Hertz-Mindlin stiffness (the paper's one P for all
+        contacts), or one per contact in the order of ``packing.contacts()``; > 0.
+    rel_tol : float, default 1e-9
+        The contact gap tolerance.
+    contacts : Contacts, optional
+        ``packing.contacts(rel_tol)`` when not given.
+
+    Returns
+    -------
+    dict of ndarray
+        Per contact: ``i``, ``j``, ``kind``, ``length`` (r_i + r_j, or r_i to a support),
+        ``R_eff`` (R*), ``a`` (contact radius), ``K``, ``L_t``, ``E``, ``A``, ``I``.
+
+    Raises
+    ------
+    ValueError
+        Bad parameters, or a stiffness product outside double precision (naming the product,
+        the contact and the inputs).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import frame, loads
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> props = frame.members(m, G=1e6, nu=0.3, P=0.01)
+    >>> bool((props["K"] > 0).all())
+    True
+    """
     if contacts is None:
         _check_packing(packing)
     c = packing.contacts(rel_tol) if contacts is None else contacts
@@ -195,32 +281,82 @@ def _in_range(name, v, c, G, nu, P):
 
 def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="auto",
             scaling=False, refine=1, rel_tol=1e-9) -> FrameResult:
-    """Analyse the packing's contact network under one load case (``loads=None``: self-weight;
-    a Load, a list of Loads, or an (N, 3) array). See the module docstring for conventions.
+    """Analyse the packing's contact network as a beam frame under one load case.
 
-    ``supports``: "fixed" (every floor and wall contact clamped) or "slide" (wall contacts carry
-    only the normal force; the floor stays fixed). ``model``: "frame" (3 DOF per disk) or "truss"
-    (axial members only, 2 DOF; disks without two non-collinear members are left out,
-    recursively, and reported in ``excluded``). ``ordering``: the fill-reducing order given to
-    SimplicialLDLT: "disk-amd" (AMD on the disk graph, a disk's DOFs kept together), "nd"
-    (geometric nested dissection on the disk centres, AMD inside small subdomains), "auto" (the
-    default: disk-amd on tree-like frictional packings; on dense ones, where its symbolic factor
-    of the disk graph holds more than 10 entries per disk, METIS too, and whichever a symbolic
-    analysis predicts fewer flops for; without METIS, the less fill of disk-amd and nd), "amd" (Eigen's
-    AMD on the DOF graph), "natural" (the disks' own order, for an order computed elsewhere:
-    renumber the packing's disks by it), "metis" (METIS nested dissection of the disk graph) or
-    "metis-dof" (METIS on the DOF graph, through Eigen's MetisOrdering); the two METIS orders
-    exist where the build found the cmeel-metis wheel (``granpack._core.HAVE_METIS``). ``scaling`` factors D^-1/2 K D^-1/2 (D = diag K) instead of K (off by
-    default: measured, it does not improve the residual here); ``refine`` steps of iterative
-    refinement with long-double residuals, 0 to 10 (one by default: measured, it lowers the
-    backward error up to tenfold on the stiff cases; a second step adds nothing). ``rel_tol``:
-    the contact gap tolerance.
-    A frame that is singular (a disk not connected to a support, a zero or negative pivot, or a
-    pivot ratio max K_kk/D_kk above 1e12) is a ValueError naming the disk; above 1e7 a
-    FrameWarning. So is a solve that misses an accuracy goal (BACKWARD_GOAL, RESIDUAL_GOAL,
-    EQUILIBRIUM_GOAL): the warning names the likely cause. Stiffness products or displacements
-    outside double precision, and non-finite results, are ValueErrors that say which. Ctrl-C
-    stops the C++ work at its next safe point (see the README)."""
+    See the module docstring for the member properties and sign conventions.
+
+    Parameters
+    ----------
+    packing : Packing
+    G : float
+        Shear modulus of the disks' material (force per length), > 0.
+    nu : float
+        Poisson's ratio, in (-1, 0.5].
+    P : float or (M,) array_like
+        The assumed contact force of the Hertz-Mindlin stiffness (the paper's one P for all
+        contacts), or one per contact in the order of ``packing.contacts()``; > 0.
+    loads : Load, list of Load or (N, 3) array_like, optional
+        None: self-weight.
+    supports : {"fixed", "slide"}, default "fixed"
+        "fixed": every floor and wall contact clamped; "slide": wall contacts carry only the
+        normal force (the floor stays fixed).
+    model : {"frame", "truss"}, default "frame"
+        "frame": 3 DOF per disk; "truss": axial members only, 2 DOF per disk; disks without two
+        non-collinear members are left out, recursively, and reported in ``excluded``.
+    ordering : str, default "auto"
+        The fill-reducing order given to SimplicialLDLT: "disk-amd" (AMD on the disk graph, a
+        disk's DOFs kept together), "nd" (geometric nested dissection on the disk centres, AMD
+        inside small subdomains), "auto" (disk-amd on tree-like frictional packings; on dense
+        ones, where its symbolic factor of the disk graph holds more than 10 entries per disk,
+        METIS too, and whichever a symbolic analysis predicts fewer flops for; without METIS,
+        the less fill of disk-amd and nd), "amd" (Eigen's AMD on the DOF graph), "natural"
+        (the disks' own order, for an order computed elsewhere: renumber the packing's disks by
+        it), "metis" (METIS nested dissection of the disk graph) or "metis-dof" (METIS on the
+        DOF graph, through Eigen's MetisOrdering); the two METIS orders exist where the build
+        found the cmeel-metis wheel (``granpack._core.HAVE_METIS``).
+    scaling : bool, default False
+        Factor D^-1/2 K D^-1/2 (D = diag K) instead of K (off by default: measured, it does not
+        improve the residual here).
+    refine : int, default 1
+        Steps of iterative refinement with long-double residuals, 0 to 10 (one by default:
+        measured, it lowers the backward error up to tenfold on the stiff cases; a second step
+        adds nothing).
+    rel_tol : float, default 1e-9
+        The contact gap tolerance.
+
+    Returns
+    -------
+    FrameResult
+
+    Raises
+    ------
+    ValueError
+        Bad parameters; a singular frame (a disk not connected to a support, named; a zero or
+        negative pivot, a mechanism; or a pivot ratio max K_kk/D_kk above 1e12); stiffness
+        products or displacements outside double precision, or non-finite results (the message
+        says which).
+
+    Warns
+    -----
+    FrameWarning
+        A pivot ratio above 1e7, or a solve that misses an accuracy goal (``BACKWARD_GOAL``,
+        ``RESIDUAL_GOAL``, ``EQUILIBRIUM_GOAL``), naming the likely cause; also a displacement
+        beyond the small displacements of a linear analysis.
+
+    Notes
+    -----
+    The GIL is released during assembly, factorisation and solves; Ctrl-C stops the C++ work
+    at its next safe point (see the docs, "Numerical limits").
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import frame, loads
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> res = frame.analyze(m, G=1e6, nu=0.3, P=0.01)
+    >>> res.n_members == len(m.contacts()), bool(res.equilibrium_error < frame.EQUILIBRIUM_GOAL)
+    (True, True)
+    """
     return analyze_cases(packing, {"case": loads}, G=G, nu=nu, P=P, supports=supports,
                          model=model, ordering=ordering, scaling=scaling, refine=refine,
                          rel_tol=rel_tol)["case"]
@@ -228,7 +364,76 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
 
 def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="frame",
                   ordering="auto", scaling=False, refine=1, rel_tol=1e-9) -> dict:
-    """Several load cases on one factorisation: ``cases`` maps names to loads."""
+    """Several load cases on one factorisation.
+
+    Parameters
+    ----------
+    packing : Packing
+    cases : dict
+        Name -> loads (as ``loads`` of ``analyze``; None is self-weight).
+    G : float
+        Shear modulus of the disks' material (force per length), > 0.
+    nu : float
+        Poisson's ratio, in (-1, 0.5].
+    P : float or (M,) array_like
+        The assumed contact force of the Hertz-Mindlin stiffness (the paper's one P for all
+        contacts), or one per contact in the order of ``packing.contacts()``; > 0.
+    supports : {"fixed", "slide"}, default "fixed"
+        "fixed": every floor and wall contact clamped; "slide": wall contacts carry only the
+        normal force (the floor stays fixed).
+    model : {"frame", "truss"}, default "frame"
+        "frame": 3 DOF per disk; "truss": axial members only, 2 DOF per disk; disks without two
+        non-collinear members are left out, recursively, and reported in ``excluded``.
+    ordering : str, default "auto"
+        The fill-reducing order given to SimplicialLDLT: "disk-amd" (AMD on the disk graph, a
+        disk's DOFs kept together), "nd" (geometric nested dissection on the disk centres, AMD
+        inside small subdomains), "auto" (disk-amd on tree-like frictional packings; on dense
+        ones, where its symbolic factor of the disk graph holds more than 10 entries per disk,
+        METIS too, and whichever a symbolic analysis predicts fewer flops for; without METIS,
+        the less fill of disk-amd and nd), "amd" (Eigen's AMD on the DOF graph), "natural"
+        (the disks' own order, for an order computed elsewhere: renumber the packing's disks by
+        it), "metis" (METIS nested dissection of the disk graph) or "metis-dof" (METIS on the
+        DOF graph, through Eigen's MetisOrdering); the two METIS orders exist where the build
+        found the cmeel-metis wheel (``granpack._core.HAVE_METIS``).
+    scaling : bool, default False
+        Factor D^-1/2 K D^-1/2 (D = diag K) instead of K (off by default: measured, it does not
+        improve the residual here).
+    refine : int, default 1
+        Steps of iterative refinement with long-double residuals, 0 to 10 (one by default:
+        measured, it lowers the backward error up to tenfold on the stiff cases; a second step
+        adds nothing).
+    rel_tol : float, default 1e-9
+        The contact gap tolerance.
+
+    Returns
+    -------
+    dict of FrameResult
+        One per case, by name.
+
+    Raises
+    ------
+    ValueError
+        Bad parameters; a singular frame (a disk not connected to a support, named; a zero or
+        negative pivot, a mechanism; or a pivot ratio max K_kk/D_kk above 1e12); stiffness
+        products or displacements outside double precision, or non-finite results (the message
+        says which).
+
+    Warns
+    -----
+    FrameWarning
+        A pivot ratio above 1e7, or a solve that misses an accuracy goal (``BACKWARD_GOAL``,
+        ``RESIDUAL_GOAL``, ``EQUILIBRIUM_GOAL``), naming the likely cause; also a displacement
+        beyond the small displacements of a linear analysis.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import frame, loads
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> cases = frame.analyze_cases(m, {"weight": None, "fig12": loads.fig12()}, G=1e6, nu=0.3, P=0.01)
+    >>> sorted(cases)
+    ['fig12', 'weight']
+    """
     if not isinstance(cases, dict) or not cases:
         raise ValueError(f"cases must be a non-empty dict of name -> loads, got {cases!r:.80}")
     refine = _validate.integer("refine", refine, lo=0)
@@ -383,10 +588,22 @@ def _warn_large_displacement(packing, res: FrameResult, case) -> None:
 
 
 def equilibrium_error(packing, res: FrameResult) -> float:
-    """Relative imbalance of applied loads and reactions: the resultant force over the sum of
-    the forces' magnitudes, and the resultant moment (about the packing's mean centre) over the
-    sum of the magnitudes of its terms (x Fy, y Fx, M); the larger of the two. Forces are scaled by a power of two
-    first, so that loads near the top of double precision cannot overflow the sums."""
+    """Relative imbalance of the applied loads and the reactions.
+
+    The resultant force over the sum of the forces' magnitudes, and the resultant moment (about
+    the packing's mean centre) over the sum of the magnitudes of its terms (x Fy, y Fx, M); the
+    larger of the two. Forces are scaled by a power of two first, so that loads near the top of
+    double precision cannot overflow the sums.
+
+    Parameters
+    ----------
+    packing : Packing
+    res : FrameResult
+
+    Returns
+    -------
+    float
+    """
     keep = np.ones(packing.n, bool)
     keep[res.excluded] = False
     origin = packing.centers.mean(0)

@@ -22,7 +22,7 @@ PERCENTS = (10, 30, 50, 60)
 
 @dataclass(frozen=True)
 class Gradation:
-    """A cumulative gradation curve.
+    """A cumulative gradation curve F(d) over the normalised size d in [0, 1].
 
     Parameters
     ----------
@@ -35,6 +35,19 @@ class Gradation:
     r_max : float, optional
         The natural maximum radius of this curve (the presets carry the paper's); ``pack`` uses it
         when called with ``r_max=None``.
+
+    Raises
+    ------
+    ValueError
+        A bad curve: empty, not monotone, not starting at 0 or ending at 1, NaN, no positive
+        smallest size.
+
+    Examples
+    --------
+    >>> from granpack import Gradation
+    >>> sand = Gradation([0, 0.2, 0.5, 1.0], [0, 0, 0.6, 1.0], basis="mass")
+    >>> float(sand.cdf(0.5, basis="mass"))
+    0.6
     """
 
     sizes: np.ndarray
@@ -83,6 +96,30 @@ class Gradation:
         """Discrete sizes mixed by number ratio (Table 1 of the paper: diameters 0.04/0.08/0.16).
 
         Sizes are normalised by the largest listed diameter, so ``r_max`` is half of it.
+
+        Parameters
+        ----------
+        diameters : sequence of float
+            Positive diameters.
+        ratio : sequence of float
+            Number ratio of each diameter (any positive scale, e.g. percent).
+        name : str, optional
+
+        Returns
+        -------
+        Gradation
+
+        Raises
+        ------
+        ValueError
+            Lengths that differ, a non-positive diameter, or a bad ratio.
+
+        Examples
+        --------
+        >>> from granpack import Gradation
+        >>> mix = Gradation.mixture([0.04, 0.08, 0.16], ratio=[40, 40, 20])
+        >>> mix.r_max
+        0.08
         """
         dia = _validate.vector("diameters", diameters)
         w = _validate.vector("ratio", ratio)
@@ -145,7 +182,18 @@ class Gradation:
         return m / m.sum()
 
     def quantile(self, p, basis: str = "number") -> np.ndarray:
-        """Normalised size d at cumulative fraction p (the smallest d with F(d) >= p)."""
+        """Normalised size d at cumulative fraction p: the smallest d with F(d) >= p.
+
+        Parameters
+        ----------
+        p : float or array_like
+            In [0, 1].
+        basis : {"number", "mass"}, default "number"
+
+        Returns
+        -------
+        float or ndarray
+        """
         if basis not in ("number", "mass"):
             raise ValueError(f"basis must be 'number' or 'mass', got {basis!r}")
         p = np.asarray(p, dtype=np.float64)
@@ -164,7 +212,17 @@ class Gradation:
             return np.select([kk == _ATOM, kk == _UNIFORM], [a, cubic], a + t * (b - a))
 
     def cdf(self, d, basis: str = "number") -> np.ndarray:
-        """F(d): the fraction (by number or by mass) of disks with normalised size <= d."""
+        """F(d): the fraction (by number or by mass) of disks with normalised size <= d.
+
+        Parameters
+        ----------
+        d : float or array_like
+        basis : {"number", "mass"}, default "number"
+
+        Returns
+        -------
+        float or ndarray
+        """
         if basis not in ("number", "mass"):
             raise ValueError(f"basis must be 'number' or 'mass', got {basis!r}")
         x = np.asarray(d, dtype=np.float64)[..., None]
@@ -184,14 +242,44 @@ class Gradation:
         return np.clip((w * part).sum(axis=-1), 0.0, 1.0)
 
     def sample(self, n: int, rng: np.random.Generator, r_max: float) -> tuple[np.ndarray, np.ndarray]:
-        """Radii of n disks, ``r_max * F_number^-1(A)``; returns (radii, the uniform draws A)."""
+        """Radii of n disks, ``r_max * F_number^-1(A)``.
+
+        Parameters
+        ----------
+        n : int
+        rng : numpy.random.Generator
+            Draws the n uniforms A.
+        r_max : float
+
+        Returns
+        -------
+        radii, draws : ndarray of float
+            The radii and the uniform draws A.
+        """
         a = rng.random(n)
         return r_max * self.quantile(a, "number"), a
 
     def stats(self, r_max: float | None = None, basis: str = "mass") -> dict:
         """D10, D30, D50, D60 (diameters, 2 r_max d), Cu = D60/D10 and Cc = D30^2/(D10 D60).
 
-        ``basis="mass"`` is the geotechnical convention (percent finer by mass)."""
+        Parameters
+        ----------
+        r_max : float, optional
+            Default: the curve's own.
+        basis : {"mass", "number"}, default "mass"
+            "mass" is the geotechnical convention (percent finer by mass).
+
+        Returns
+        -------
+        dict
+            ``D10``, ``D30``, ``D50``, ``D60``, ``Cu``, ``Cc``.
+
+        Examples
+        --------
+        >>> from granpack import Gradation
+        >>> sorted(Gradation.mixture([0.04, 0.08, 0.16], ratio=[40, 40, 20]).stats())
+        ['Cc', 'Cu', 'D10', 'D30', 'D50', 'D60']
+        """
         r_max = self.r_max if r_max is None else r_max
         scale = 2.0 * (1.0 if r_max is None else r_max)
         return _d_values({p: scale * float(self.quantile(p / 100.0, basis)) for p in PERCENTS})
@@ -205,7 +293,26 @@ def _d_values(dp: dict) -> dict:
 
 
 def stats_of_radii(radii, basis: str = "mass") -> dict:
-    """D10..D60, Cu, Cc of sampled disks (diameters; by mass ~ r^2 or by number)."""
+    """D10 ... D60, Cu and Cc of sampled disks.
+
+    Parameters
+    ----------
+    radii : array_like of float
+    basis : {"mass", "number"}, default "mass"
+        By mass (weights ~ r^2 in 2-D) or by number.
+
+    Returns
+    -------
+    dict
+        ``D10``, ``D30``, ``D50``, ``D60`` (diameters), ``Cu``, ``Cc``.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> s = granpack.gradation.stats_of_radii(granpack.pack(500, "G", r_max=0.02, seed=0).radii)
+    >>> bool(s["D10"] <= s["D60"])
+    True
+    """
     if basis not in ("number", "mass"):
         raise ValueError(f"basis must be 'number' or 'mass', got {basis!r}")
     r = _validate.vector("radii", radii)
@@ -232,7 +339,21 @@ PRESETS = {"S": S, "M": M, "G": G}
 
 
 def resolve(gradation) -> Gradation:
-    """A Gradation, or a preset name ("S", "M", "G")."""
+    """A Gradation, given one or a preset's name.
+
+    Parameters
+    ----------
+    gradation : Gradation or {"S", "M", "G"}
+
+    Returns
+    -------
+    Gradation
+
+    Raises
+    ------
+    ValueError
+        Neither a Gradation nor a preset's name.
+    """
     if isinstance(gradation, Gradation):
         return gradation
     if isinstance(gradation, str) and gradation.upper() in PRESETS:

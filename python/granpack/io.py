@@ -35,7 +35,8 @@ _SECTION = re.compile(r"[A-Z][A-Za-z]*( [A-Z][A-Za-z]*)*\Z")  # Atoms, Velocitie
 
 
 class FileError(ValueError):
-    """A problem in a file's content: the message names the file and the line."""
+    """A problem in a file's content: the message names the file and the line (a ValueError).
+    """
 
 
 def _lines(path) -> tuple[Path, list[str]]:
@@ -110,9 +111,26 @@ def _planar(path, rows, z, order, scale):
 
 # -- LAMMPS data ---------------------------------------------------------------------------------
 def lammps_data_arrays(path) -> dict:
-    """The Atoms section of an ``atom_style sphere`` data file, sorted by atom id: ids, types,
-    diameter, density, positions (N, 3), image (N, 3; zeros when the file has no image flags),
-    box {xlo, xhi, ylo, yhi, zlo, zhi}, n_types. Other sections are skipped."""
+    """The Atoms section of an ``atom_style sphere`` data file, sorted by atom id.
+
+    Other sections are skipped.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    dict
+        ``ids``, ``types``, ``diameter``, ``density``, ``positions`` (N, 3), ``image`` (N, 3;
+        zeros when the file has no image flags), ``box`` {xlo, xhi, ylo, yhi, zlo, zhi},
+        ``n_types``.
+
+    Raises
+    ------
+    ValueError
+        A damaged file, naming the file and the line.
+    """
     path, lines = _lines(path)
     clean = [ln.split("#", 1)[0].strip() for ln in lines]
     out, box, n = {}, {}, None
@@ -192,9 +210,48 @@ def lammps_data_arrays(path) -> dict:
 
 def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, cohesion=0.0,
                      gs=1.0, max_overlap=1e-9) -> Packing:
-    """A Packing from a LAMMPS data file (``atom_style sphere``): x from xlo, y from ylo (or
-    ``floor``), width xhi - xlo (or ``width``); disks in atom-id order. Positions are taken as
-    stored (image flags are read and ignored)."""
+    """A Packing from a LAMMPS data file (``atom_style sphere``).
+
+    x is measured from xlo, y from ylo (or ``floor``), the width is xhi - xlo (or ``width``);
+    disks in atom-id order. Positions are taken as stored (image flags are read and ignored).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    width : float, optional
+        The box width; default the file's box (xhi - xlo, or the first Lattice vector).
+    floor : float, optional
+        The floor's height in the file's coordinates; default the box's ylo (0 for text).
+    walls : bool, default True
+    theta, cohesion, gs : float
+        The scene, as for ``granpack.deposit``.
+    max_overlap : float, default 1e-9
+        Passed to ``Packing.from_arrays``: a soft-contact DEM packing needs a larger one.
+
+    Returns
+    -------
+    Packing
+        Every disk's stop reason "external", supports unknown.
+
+    Raises
+    ------
+    ValueError
+        A damaged file (naming the file and the line), or a packing ``Packing.from_arrays``
+        refuses (overlaps, disks outside the box).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export, io
+    >>> p = granpack.pack(200, "G", r_max=0.04, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = export.lammps(p, os.path.join(tmp.name, "p.data"))
+    >>> q = io.read_lammps_data(path, theta=0.4)
+    >>> bool((q.centers == p.centers).all())
+    True
+    >>> tmp.cleanup()
+    """
     d = lammps_data_arrays(path)
     pos, box = d["positions"], d["box"]
     _planar(path, [(ln, None) for ln in d["rows"]], pos[:, 2], None,
@@ -206,8 +263,23 @@ def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, coh
 
 # -- LAMMPS dump -----------------------------------------------------------------------------------
 def lammps_dump_frames(path) -> list[dict]:
-    """Every frame of a LAMMPS text dump: timestep, box {xlo, xhi, ylo, yhi, ...}, columns
-    {name: array} and the line of each row (``rows``), in the file's order."""
+    """Every frame of a LAMMPS text dump, in the file's order.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    list of dict
+        Each with ``timestep``, ``box`` {xlo, xhi, ylo, yhi, ...}, ``columns`` {name: array}
+        and the line of each row (``rows``).
+
+    Raises
+    ------
+    ValueError
+        A damaged file, naming the file and the line.
+    """
     path, lines = _lines(path)
     frames, k = [], 0
 
@@ -271,10 +343,40 @@ def lammps_dump_frames(path) -> list[dict]:
 
 def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, walls=True,
                      theta=0.0, cohesion=0.0, gs=1.0, max_overlap=1e-9) -> Packing:
-    """A Packing from one frame of a LAMMPS text dump (``dump custom ... id x y radius``;
-    ``diameter`` for radius, scaled ``xs ys`` or unwrapped ``xu yu`` for x y also work).
-    ``step``: the frame's index in the file (-1: the last); ``timestep``: the frame with that
-    TIMESTEP instead. Disks in atom-id order (file order without an id column)."""
+    """A Packing from one frame of a LAMMPS text dump.
+
+    The dump is ``dump custom ... id x y radius``; ``diameter`` for radius, scaled ``xs ys``
+    or unwrapped ``xu yu`` for x y also work. Disks in atom-id order (file order without an id
+    column).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    step : int, default -1
+        The frame's index in the file (-1: the last).
+    timestep : int, optional
+        The frame with that TIMESTEP instead.
+    width : float, optional
+        The box width; default the file's box (xhi - xlo, or the first Lattice vector).
+    floor : float, optional
+        The floor's height in the file's coordinates; default the box's ylo (0 for text).
+    walls : bool, default True
+    theta, cohesion, gs : float
+        The scene, as for ``granpack.deposit``.
+    max_overlap : float, default 1e-9
+        Passed to ``Packing.from_arrays``: a soft-contact DEM packing needs a larger one.
+
+    Returns
+    -------
+    Packing
+        Every disk's stop reason "external", supports unknown.
+
+    Raises
+    ------
+    ValueError
+        A damaged file (naming the file and the line), or a packing ``Packing.from_arrays``
+        refuses (overlaps, disks outside the box).
+    """
     frames = lammps_dump_frames(path)
     if timestep is not None:
         pick = [f for f in frames if f["timestep"] == timestep]
@@ -318,8 +420,23 @@ def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, wa
 
 # -- extended XYZ -----------------------------------------------------------------------------------
 def xyz_frames(path) -> list[dict]:
-    """Every frame of an extended XYZ file: its columns by Properties name, the lattice (3, 3)
-    or None, the origin (3,) or zeros, and the line of each row."""
+    """Every frame of an extended XYZ file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    list of dict
+        Each with its columns by Properties name, the lattice (3, 3) or None, the origin (3,)
+        or zeros, and the line of each row.
+
+    Raises
+    ------
+    ValueError
+        A damaged file, naming the file and the line.
+    """
     path, lines = _lines(path)
     frames, k = [], 0
     while k < len(lines):
@@ -378,9 +495,49 @@ def xyz_frames(path) -> list[dict]:
 
 def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, cohesion=0.0,
              gs=1.0, max_overlap=1e-9) -> Packing:
-    """A Packing from one frame (-1: the last) of an extended XYZ file with ``pos`` and a
-    ``radius`` column: x, y from the ``Origin``, width the first ``Lattice`` vector's length (or
-    ``width``, needed when the file has no Lattice)."""
+    """A Packing from one frame of an extended XYZ file with ``pos`` and a ``radius`` column.
+
+    x, y are measured from the ``Origin``; the width is the first ``Lattice`` vector's length
+    (or ``width``, needed when the file has no Lattice).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    frame : int, default -1
+        The frame's index (-1: the last).
+    width : float, optional
+        The box width; default the file's box (xhi - xlo, or the first Lattice vector).
+    floor : float, optional
+        The floor's height in the file's coordinates; default the box's ylo (0 for text).
+    walls : bool, default True
+    theta, cohesion, gs : float
+        The scene, as for ``granpack.deposit``.
+    max_overlap : float, default 1e-9
+        Passed to ``Packing.from_arrays``: a soft-contact DEM packing needs a larger one.
+
+    Returns
+    -------
+    Packing
+        Every disk's stop reason "external", supports unknown.
+
+    Raises
+    ------
+    ValueError
+        A damaged file (naming the file and the line), or a packing ``Packing.from_arrays``
+        refuses (overlaps, disks outside the box).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export, io
+    >>> p = granpack.pack(200, "G", r_max=0.04, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = export.xyz(p, os.path.join(tmp.name, "p.xyz"))
+    >>> io.read_xyz(path).n
+    200
+    >>> tmp.cleanup()
+    """
     frames = xyz_frames(path)
     if isinstance(frame, bool) or not isinstance(frame, (int, np.integer)) or \
             not -len(frames) <= frame < len(frames):
@@ -406,8 +563,21 @@ def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, c
 
 # -- plain text -----------------------------------------------------------------------------------
 def text_rows(path) -> np.ndarray:
-    """(N, 3) or (N, 4) array of the numbers of a ``x y r`` / ``x y z r`` file, ``#`` comments
-    and blank lines skipped."""
+    """The numbers of an ``x y r`` or ``x y z r`` file, ``#`` comments and blank lines skipped.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    (N, 3) or (N, 4) ndarray of float
+
+    Raises
+    ------
+    ValueError
+        A damaged file, naming the file and the line.
+    """
     return _text(path)[1]
 
 
@@ -421,8 +591,45 @@ def _text(path):
 def read_text(path, *, width, floor=0.0, walls=True, theta=0.0, cohesion=0.0, gs=1.0,
               max_overlap=1e-9) -> Packing:
     """A Packing from ``x y r`` or ``x y z r`` lines (YADE's ``ymport.text``, LIGGGHTS,
-    MercuryDPM). The file has no box: ``width`` is needed, the left wall is at x = 0 and the
-    floor at y = ``floor``."""
+    MercuryDPM).
+
+    The file has no box: ``width`` is needed, the left wall is at x = 0 and the floor at
+    y = ``floor``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    width : float
+    floor : float, default 0.0
+    walls : bool, default True
+    theta, cohesion, gs : float
+        The scene, as for ``granpack.deposit``.
+    max_overlap : float, default 1e-9
+        Passed to ``Packing.from_arrays``.
+
+    Returns
+    -------
+    Packing
+        Every disk's stop reason "external", supports unknown.
+
+    Raises
+    ------
+    ValueError
+        A damaged file (naming the file and the line), or a packing ``Packing.from_arrays``
+        refuses (overlaps, disks outside the box).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export, io
+    >>> p = granpack.pack(200, "G", r_max=0.04, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = export.text(p, os.path.join(tmp.name, "p.txt"))
+    >>> io.read_text(path, width=1.0).n
+    200
+    >>> tmp.cleanup()
+    """
     path, a, rows = _text(path)
     if a.shape[1] == 4:
         _planar(path, rows, a[:, 2], None, max(1.0, float(np.abs(a[:, :2]).max(initial=0))))

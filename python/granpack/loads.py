@@ -24,8 +24,25 @@ from ._rays import first_hits
 
 
 def exposed(packing, side: str, lo: float, hi: float, spacing: float | None = None):
-    """Disks hit first by parallel rays from one side ("top", "left", "right"), for rays spread
-    evenly over [lo, hi] across the ray direction; returns (disk ids, tributary lengths)."""
+    """Disks hit first by parallel rays from one side, and the width each one takes.
+
+    Parameters
+    ----------
+    packing : Packing
+    side : {"top", "left", "right"}
+        Where the rays come from.
+    lo, hi : float
+        The rays are spread evenly over [lo, hi] across their direction.
+    spacing : float, optional
+        Ray spacing; default from the smallest radius (at most r_min/4).
+
+    Returns
+    -------
+    ids : ndarray of int
+        The disks hit.
+    lengths : ndarray of float
+        Each one's tributary length (the share of [lo, hi] its rays cover).
+    """
     if packing.n == 0 or hi <= lo:
         return np.zeros(0, np.int64), np.zeros(0)
     spacing = float(packing.radii.min()) / 4 if spacing is None else spacing
@@ -36,12 +53,31 @@ def exposed(packing, side: str, lo: float, hi: float, spacing: float | None = No
 
 
 class Load:
+    """A load on a packing: its ``nodal`` method gives the (N, 3) nodal loads (Fx, Fy, M).
+    """
     def nodal(self, packing) -> np.ndarray:  # pragma: no cover - interface
+        """The (N, 3) nodal loads (Fx, Fy, M) of this load on ``packing``.
+        """
         raise NotImplementedError
 
 
 @dataclass(frozen=True)
 class SelfWeight(Load):
+    """The disks' weight, Gs pi r^2 each, downwards (times ``factor``).
+
+    Parameters
+    ----------
+    factor : float, default 1.0
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import loads
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> f = loads.SelfWeight().nodal(m)
+    >>> bool(abs(f[:, 1].sum() + m.gs * 3.141592653589793 * (m.radii ** 2).sum()) < 1e-12)
+    True
+    """
     factor: float = 1.0
 
     def nodal(self, packing):
@@ -52,6 +88,14 @@ class SelfWeight(Load):
 
 @dataclass(frozen=True)
 class Surcharge(Load):
+    """A vertical pressure ``q`` on the top surface, shared by the disks first hit from above in
+    proportion to their tributary width.
+
+    Parameters
+    ----------
+    q : float
+        Force per length (downwards for q > 0).
+    """
     q: float
 
     def nodal(self, packing):
@@ -67,6 +111,22 @@ class Surcharge(Load):
 
 @dataclass(frozen=True)
 class SideLoad(Load):
+    """A horizontal push of ``total`` on the upper part of one side, shared by the disks first hit
+    from that side in proportion to their tributary height.
+
+    Parameters
+    ----------
+    total : float
+        The total force (towards the packing for total > 0).
+    side : {"right", "left"}, default "right"
+    upper : float, default 1/3
+        The loaded fraction of the packed height, from the top, in (0, 1].
+
+    Raises
+    ------
+    ValueError
+        A bad side or ``upper`` (raised by ``nodal``).
+    """
     total: float
     side: str = "right"
     upper: float = 1.0 / 3.0
@@ -86,6 +146,30 @@ class SideLoad(Load):
 
 @dataclass(frozen=True)
 class PointLoad(Load):
+    """Forces and moments on chosen disks.
+
+    Parameters
+    ----------
+    disks : int or sequence of int
+        Disk ids.
+    fx, fy, m : float or sequence of float, default 0.0
+        One value for all, or one per disk in ``disks``.
+
+    Raises
+    ------
+    ValueError
+        Unknown disk ids, or values that are not finite numbers of the right count (raised by
+        ``nodal``).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import loads
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> f = loads.nodal(m, [loads.SelfWeight(), loads.PointLoad([0, 1], fx=0.5)])
+    >>> float(f[0, 0]), float(f[1, 0])
+    (0.5, 0.5)
+    """
     disks: object
     fx: object = 0.0
     fy: object = 0.0
@@ -118,8 +202,29 @@ class PointLoad(Load):
 
 
 def fig12(vertical: float = 1.0, horizontal: float = 0.5):
-    """The paper's Fig. 12 load case: a top surcharge of total `vertical` over the box width and
-    a horizontal push `horizontal` on the upper third of the right side (magnitudes ours)."""
+    """The paper's Fig. 12 load case (magnitudes ours: the paper gives none).
+
+    A top surcharge of total ``vertical`` over the box width and a horizontal push of
+    ``horizontal`` on the upper third of the right side.
+
+    Parameters
+    ----------
+    vertical : float, default 1.0
+    horizontal : float, default 0.5
+
+    Returns
+    -------
+    Load
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import loads
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> f = loads.fig12().nodal(m)
+    >>> round(float(f[:, 0].sum()), 12), round(float(f[:, 1].sum()), 12)
+    (-0.5, -1.0)
+    """
     return _Fig12(vertical, horizontal)
 
 
@@ -134,7 +239,23 @@ class _Fig12(Load):
 
 
 def nodal(packing, loads) -> np.ndarray:
-    """The (N, 3) nodal load of a Load, a list of Loads, or an (N, 3) array (None: self-weight)."""
+    """The (N, 3) nodal loads (Fx, Fy, M) of a load description.
+
+    Parameters
+    ----------
+    packing : Packing
+    loads : Load, list of Load, (N, 3) array_like or None
+        None is self-weight.
+
+    Returns
+    -------
+    (N, 3) ndarray of float
+
+    Raises
+    ------
+    ValueError
+        Anything else, a wrong shape, or values that are not finite (or overflow when added up).
+    """
     if loads is None:
         loads = [SelfWeight()]
     if isinstance(loads, Load):

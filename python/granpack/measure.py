@@ -43,7 +43,30 @@ def _below_left(a, b, r):
 
 
 def disk_rectangle_area(centers, radii, x0, x1, y0, y1) -> np.ndarray:
-    """Exact area of each disk inside the rectangle [x0, x1] x [y0, y1]."""
+    """Exact area of each disk inside the rectangle [x0, x1] x [y0, y1].
+
+    Parameters
+    ----------
+    centers : (N, 2) array of float
+        Disk centres.
+    radii : (N,) array of float
+        Disk radii.
+    x0, x1, y0, y1 : float
+        The rectangle.
+
+    Returns
+    -------
+    (N,) ndarray of float
+        The area of each disk inside the rectangle (analytic, no pixels).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from granpack import measure
+    >>> a = measure.disk_rectangle_area(np.array([[0.0, 0.0]]), np.array([1.0]), 0, 2, 0, 2)
+    >>> bool(np.isclose(a[0], np.pi / 4))
+    True
+    """
     cx, cy, r = centers[:, 0], centers[:, 1], radii
     g = lambda x, y: _below_left(x - cx, y - cy, r)  # noqa: E731
     return np.maximum(g(x1, y1) - g(x0, y1) - g(x1, y0) + g(x0, y0), 0.0)
@@ -60,8 +83,34 @@ def _x_extent(packing):
 
 
 def surface_profile(packing, spacing: float | None = None):
-    """Height of the top surface along x: (x, height), from vertical rays (0 where a ray meets
-    only the floor)."""
+    """Height of the top surface along x, from vertical rays.
+
+    Parameters
+    ----------
+    packing : Packing
+    spacing : float, optional
+        Distance between rays (length); default: half the smallest radius.
+
+    Returns
+    -------
+    x, height : ndarray of float
+        The rays' abscissae and the height of the first disk each meets (0 where a ray meets
+        only the floor).
+
+    Raises
+    ------
+    ValueError
+        An empty packing, or a spacing that needs more than ``MAX_RAYS`` rays.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> x, h = measure.surface_profile(p)
+    >>> bool(h.max() <= p.height)
+    True
+    """
     if packing.n == 0:
         raise ValueError("the packing is empty: no surface to measure")
     lo, hi = _x_extent(packing)
@@ -74,7 +123,23 @@ def surface_profile(packing, spacing: float | None = None):
 
 
 def default_window(packing):
-    """(x0, x1, y0, y1) by the rule of this module (WINDOW_RULE)."""
+    """The default measuring window, by the rule of this module (``WINDOW_RULE``).
+
+    Parameters
+    ----------
+    packing : Packing
+
+    Returns
+    -------
+    (x0, x1, y0, y1) : tuple of float
+        The full box width (with walls off, the disks' horizontal extent) by
+        [0, median surface height - 4 r_max].
+
+    Raises
+    ------
+    ValueError
+        An empty packing.
+    """
     x0, x1 = _x_extent(packing)
     _, h = surface_profile(packing)
     top = float(np.median(h)) - 4.0 * float(packing.radii.max())
@@ -85,7 +150,22 @@ def default_window(packing):
 
 
 def check_window(window) -> tuple:
-    """(x0, x1, y0, y1) as floats: finite, with x1 > x0 and y1 > y0 (else a ValueError)."""
+    """A measuring window as four floats, checked.
+
+    Parameters
+    ----------
+    window : sequence of 4 numbers
+        (x0, x1, y0, y1).
+
+    Returns
+    -------
+    (x0, x1, y0, y1) : tuple of float
+
+    Raises
+    ------
+    ValueError
+        Not four numbers, not finite, x1 <= x0 or y1 <= y0, or an area beyond double precision.
+    """
     try:
         x0, x1, y0, y1 = (float(v) for v in window)
     except (TypeError, ValueError):
@@ -100,7 +180,36 @@ def check_window(window) -> tuple:
 
 
 def void_ratio(packing, window=None) -> dict:
-    """Void ratio e = void / solid and porosity n = e / (1 + e) in a window, exactly."""
+    """Void ratio e = void / solid and porosity n = e / (1 + e) in a window, exactly.
+
+    Parameters
+    ----------
+    packing : Packing
+    window : (x0, x1, y0, y1), optional
+        Default: ``default_window(packing)`` (``WINDOW_RULE``).
+
+    Returns
+    -------
+    dict
+        ``e``, ``porosity``, ``solid`` (the disks' area inside the window, from exact disk ∩
+        rectangle areas), ``area`` (the window's) and ``window``.
+
+    Raises
+    ------
+    ValueError
+        A bad window, or one that holds no solid.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> v = measure.void_ratio(p)
+    >>> sorted(v)
+    ['area', 'e', 'porosity', 'solid', 'window']
+    >>> bool(abs(v["porosity"] - v["e"] / (1 + v["e"])) < 1e-15)
+    True
+    """
     if window is None:
         window = default_window(packing)
     x0, x1, y0, y1 = check_window(window)
@@ -115,8 +224,31 @@ def void_ratio(packing, window=None) -> dict:
 
 # -- contacts: coordination and fabric ------------------------------------------------------
 def rattlers(packing, contacts=None) -> np.ndarray:
-    """Disks without a load path: removed recursively while they have fewer than two contacts
-    with what remains (floor and walls count). Returns a boolean mask."""
+    """Disks without a load path.
+
+    Disks are removed recursively while they have fewer than two contacts with what remains
+    (floor and walls count).
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts, optional
+        ``packing.contacts()`` when not given.
+
+    Returns
+    -------
+    (N,) ndarray of bool
+        True for a rattler.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> mask = measure.rattlers(p)
+    >>> mask.shape == (p.n,)
+    True
+    """
     c = packing.contacts() if contacts is None else contacts
     disk = c.j >= 0
     ii, jj = c.i[disk], c.j[disk]
@@ -133,7 +265,31 @@ def rattlers(packing, contacts=None) -> np.ndarray:
 
 def coordination(packing, contacts=None) -> dict:
     """Coordination number z (disk-disk contacts per disk), its distribution, and the same
-    without rattlers; z_with_boundaries also counts floor and wall contacts."""
+    without rattlers.
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts, optional
+        ``packing.contacts()`` when not given.
+
+    Returns
+    -------
+    dict
+        ``z``; ``z_with_boundaries`` (floor and wall contacts counted too);
+        ``z_without_rattlers`` (contacts among the disks that are not rattlers, per such
+        disk); ``rattler_fraction``; ``distribution`` (a list: the number of disks with 0, 1,
+        2, ... disk contacts) and ``per_disk`` ((N,) int array).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> z = measure.coordination(p)
+    >>> sum(z["distribution"]) == p.n
+    True
+    """
     c = packing.contacts() if contacts is None else contacts
     disk = c.j >= 0
     z = np.bincount(c.i[disk], minlength=packing.n) + np.bincount(c.j[disk], minlength=packing.n)
@@ -150,11 +306,42 @@ def coordination(packing, contacts=None) -> dict:
 
 
 def fabric(packing, contacts=None, bins: int = 18) -> dict:
-    """Contact-orientation histogram (disk-disk contacts, angles in [0, pi)) and the fabric
-    tensor F = <n n>; the anisotropy a = 2 (F1 - F2) of its eigenvalues F1 >= F2 (trace 1), as
-    in Rothenburg & Bathurst's E(theta) = [1 + a cos 2(theta - theta_a)] / (2 pi): 0 when
-    isotropic, 2 when every contact points one way; and theta_a, the angle of the major axis
-    from the horizontal (radians)."""
+    """Contact-orientation histogram and fabric tensor of the disk-disk contacts.
+
+    The fabric tensor is F = <n n>; the anisotropy a = 2 (F1 - F2) of its eigenvalues
+    F1 >= F2 (trace 1), as in Rothenburg & Bathurst's
+    E(theta) = [1 + a cos 2(theta - theta_a)] / (2 pi): 0 when isotropic, 2 when every
+    contact points one way; theta_a is the angle of the major axis from the horizontal.
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts, optional
+        ``packing.contacts()`` when not given.
+    bins : int, default 18
+        Histogram bins over [0, pi), >= 1.
+
+    Returns
+    -------
+    dict
+        ``tensor`` (2, 2), ``eigenvalues`` (F1, F2), ``anisotropy`` a, ``direction`` theta_a
+        (radians, in [0, pi)), ``histogram`` (counts) and ``edges`` (radians). Without disk
+        contacts the tensor and the scalars are NaN.
+
+    Raises
+    ------
+    ValueError
+        ``bins`` not a positive integer.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> f = measure.fabric(p, bins=12)
+    >>> len(f["histogram"]), bool(0 <= f["anisotropy"] <= 2)
+    (12, True)
+    """
     bins = _validate.integer("bins", bins, lo=1)
     c = packing.contacts() if contacts is None else contacts
     n = c.normal[c.j >= 0]
@@ -173,19 +360,71 @@ def fabric(packing, contacts=None, bins: int = 18) -> dict:
 
 
 def stop_fractions(packing) -> dict:
+    """Fraction of the disks that stopped each way.
+
+    Parameters
+    ----------
+    packing : Packing
+
+    Returns
+    -------
+    dict
+        Stop reason ("floor", "wall", "perched", "cradled", "external") -> fraction of the disks
+        (0 for every reason when the packing is empty).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> round(sum(measure.stop_fractions(p).values()), 12)
+    1.0
+    """
     n = max(packing.n, 1)
     return {k: v / n for k, v in packing.stop_counts().items()}
 
 
 # -- heaps -----------------------------------------------------------------------------------
 def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
-    """Angle of repose of a heap (degrees): straight lines fitted to the surface profile on each
-    flank, between band[0] and band[1] of the heap's height; with each fit's standard error.
+    """Angle of repose of a heap, in degrees, fitted to each flank of its surface.
 
-    A flank with fewer than 3 surface points in the band cannot be fitted: its angle and
-    stderr are NaN ("not measurable"), ``{flank}_note`` says why, and ``mean`` is the other
-    flank's. When neither flank can be fitted (a heap too small, or a tower) ``mean`` is NaN
-    too, with ``mean_note``. In results files (``granpack run``) NaN is written as null."""
+    Straight lines are fitted to the surface profile on each side of its highest point,
+    between ``band[0]`` and ``band[1]`` of the heap's height. A flank with fewer than 3 surface
+    points in the band cannot be fitted: its angle and stderr are NaN ("not measurable"),
+    ``{flank}_note`` says why, and ``mean`` is the other flank's. When neither flank can be
+    fitted (a heap too small, or a tower) ``mean`` is NaN too, with ``mean_note``. In results
+    files (``granpack run``) NaN is written as null.
+
+    Parameters
+    ----------
+    packing : Packing
+        A heap, usually on an open floor (``walls=False``) from a narrow drop window.
+    band : (float, float), default (0.2, 0.8)
+        The fitted part of each flank, as fractions of the height.
+
+    Returns
+    -------
+    dict
+        ``left``, ``right`` (degrees) with ``left_stderr``, ``right_stderr`` and the fitted
+        lines ``left_line``, ``right_line`` (a, b of height = a x + b); ``mean`` of the fitted
+        flanks; ``spread`` (half their difference, NaN unless both were fitted); ``height``; and
+        the notes above where a flank is not measurable.
+
+    Raises
+    ------
+    ValueError
+        An empty packing.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> heap = granpack.pack(1500, "S", r_max=0.005, theta=0.4, walls=False,
+    ...                      drop_window=(0.49, 0.51), seed=3)
+    >>> rep = measure.angle_of_repose(heap)
+    >>> bool(0 < rep["mean"] < 90)
+    True
+    """
     x, h = surface_profile(packing)
     top = h.max()
     k = int(np.argmax(h))
@@ -215,8 +454,36 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
 
 # -- random numbers (the paper's Fig. 7) -------------------------------------------------------
 def random_check(draws, bins: int = 10) -> dict:
-    """Histogram of uniform draws on [0, 1) and Pearson's chi-square against uniformity, with a
-    p-value from the Wilson-Hilferty approximation of the chi-square distribution."""
+    """Histogram of uniform draws on [0, 1) and Pearson's chi-square against uniformity (the
+    paper's Fig. 7).
+
+    Parameters
+    ----------
+    draws : array_like of float
+        Uniform draws in [0, 1), e.g. ``Packing.draws`` of a packing made by ``pack``.
+    bins : int, default 10
+        >= 2.
+
+    Returns
+    -------
+    dict
+        ``counts``, ``edges``, ``chi2``, ``dof`` (bins - 1), ``p_value`` (from the
+        Wilson-Hilferty approximation of the chi-square distribution) and ``n``.
+
+    Raises
+    ------
+    ValueError
+        Not numbers, empty, a draw outside [0, 1), or a bad ``bins``.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> check = measure.random_check(p.draws)
+    >>> check["n"], check["dof"]
+    (1000, 9)
+    """
     try:
         u = np.asarray(draws, dtype=np.float64).ravel()
     except (TypeError, ValueError):
@@ -237,7 +504,37 @@ def random_check(draws, bins: int = 10) -> dict:
 
 
 def summary(packing, window=None, contacts=None) -> dict:
-    """Scalar measurements of a packing (for scenes, reports and sweeps)."""
+    """Scalar measurements of a packing, for scenes, reports and sweeps.
+
+    Parameters
+    ----------
+    packing : Packing
+    window : (x0, x1, y0, y1), optional
+        For the void ratio; default ``default_window(packing)``.
+    contacts : Contacts, optional
+        ``packing.contacts()`` when not given.
+
+    Returns
+    -------
+    dict
+        ``n``, ``height``, ``e``, ``porosity``, ``window``, ``z``, ``z_without_rattlers``,
+        ``rattler_fraction``, ``anisotropy``, ``fabric_direction`` and ``stop_<reason>`` (the
+        fractions of ``stop_fractions``).
+
+    Raises
+    ------
+    ValueError
+        A bad window, or a packing too thin for the default one (no fallback to NaN).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import measure
+    >>> p = granpack.pack(500, "S", r_max=0.02, theta=0.4, seed=1)
+    >>> s = measure.summary(p)
+    >>> s["n"], "e" in s and "z" in s
+    (500, True)
+    """
     c = packing.contacts() if contacts is None else contacts
     out = {"n": packing.n, "height": packing.height}
     # no fallback to NaN: a bad window, or a packing too thin for the default one, is an error

@@ -28,18 +28,37 @@ SUPPORT_NAMES = {FLOOR: "floor", LEFT_WALL: "left wall", RIGHT_WALL: "right wall
 class Packing:
     """A packing of N disks in a box of the given width (floor at y = 0).
 
+    Made by ``pack`` and ``deposit``, read by ``Packing.load`` and ``granpack.io``, or built
+    from coordinates by ``Packing.from_arrays``. Every array is checked whoever builds it, and
+    is read-only.
+
     Attributes
     ----------
-    centers : (N, 2) float64
-    radii : (N,) float64
-    stop : (N,) str -- how each disk stopped: "floor", "wall", "perched" or "cradled"; "external"
-        for a packing made elsewhere (``from_arrays``, ``granpack.io``), whose supports are unknown
-    supports : (N, 2) int64 -- what holds each disk: disk indices, or FLOOR (-1), LEFT_WALL (-2),
-        RIGHT_WALL (-3); NO_SUPPORT (-4) fills the unused slot. floor: (FLOOR, -4) after a straight
-        fall, (disk, FLOOR) after a slide; wall: (disk, wall); perched: (disk, -4); cradled: (disk, disk).
-    width, walls, theta, cohesion, gs : the scene; ``params`` holds these and how the packing was
-        made (gradation, r_max, seed, drop_window, n) where known.
-    draws : (N, 2) float64 or None -- for ``pack``, the uniform draws (size, drop) of each disk.
+    centers : (N, 2) ndarray of float64
+    radii : (N,) ndarray of float64
+    stop : (N,) ndarray of str
+        How each disk stopped: "floor", "wall", "perched" or "cradled"; "external" for a packing
+        made elsewhere (``from_arrays``, ``granpack.io``), whose supports are unknown.
+    stop_code : (N,) ndarray of int8
+        The same as codes: 0 floor, 1 wall, 2 perched, 3 cradled, 4 external.
+    supports : (N, 2) ndarray of int64
+        What holds each disk: disk indices, or FLOOR (-1), LEFT_WALL (-2), RIGHT_WALL (-3);
+        NO_SUPPORT (-4) fills the unused slot. floor: (FLOOR, -4) after a straight fall,
+        (disk, FLOOR) after a slide; wall: (disk, wall); perched: (disk, -4); cradled:
+        (disk, disk).
+    width, walls, theta, cohesion, gs
+        The scene; ``params`` holds these and how the packing was made (gradation, r_max, seed,
+        drop_window, n) where known.
+    params : dict
+    draws : (N, 2) ndarray of float64 or None
+        For ``pack``, the uniform draws (size, drop) of each disk.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+    >>> p.centers.shape, p.radii.shape, p.supports.shape
+    ((200, 2), (200,), (200, 2))
     """
 
     def __init__(self, centers, radii, stop_code, supports, params: dict, draws=None):
@@ -73,17 +92,49 @@ class Packing:
                     cohesion=0.0, gs=1.0, max_overlap=1e-9, source=None) -> "Packing":
         """A packing from coordinates alone: a DEM run, an image, a lattice.
 
-        ``centers`` (N, 2) with the floor at y = 0 and, with ``walls``, the walls at x = 0 and
-        x = width. Every disk's stop reason is "external" and its supports are unknown
-        (NO_SUPPORT): measurements, contacts, the frame and ``stability.check`` need only the
-        geometry; ``settle`` reads supports off the forces of its first check. Refused with a
-        ValueError: NaN or infinite centres, radii that are not positive, and a disk that
-        overlaps another disk, the floor or a wall by more than ``max_overlap`` of the radii
-        (which also catches disks outside the box and disks with the same centre). A soft-contact
-        DEM packing overlaps by about its contacts' deformation (often 1e-4 to 1e-2 of r): raise
-        ``max_overlap`` to read it; ``stability.check`` still needs overlaps below 1e-9.
-        ``source`` (a string) is kept in ``params["source"]``. ``periodic=True`` is not
-        supported yet."""
+        Every disk's stop reason is "external" and its supports are unknown (NO_SUPPORT):
+        measurements, contacts, the frame and ``stability.check`` need only the geometry;
+        ``settle`` reads supports off the forces of its first check.
+
+        Parameters
+        ----------
+        centers : (N, 2) array_like of float
+            With the floor at y = 0 and, with ``walls``, the walls at x = 0 and x = width.
+        radii : (N,) array_like of float
+        width : float
+        walls : bool, default True
+        periodic : bool, default False
+            ``periodic=True`` is not supported yet.
+        theta, cohesion, gs : float
+            The scene, as for ``deposit``.
+        max_overlap : float, default 1e-9
+            The largest overlap accepted, as a fraction of the radii. A soft-contact DEM
+            packing overlaps by about its contacts' deformation (often 1e-4 to 1e-2 of r):
+            raise ``max_overlap`` to read it; ``stability.check`` still needs overlaps below
+            1e-9.
+        source : str, optional
+            Kept in ``params["source"]``.
+
+        Returns
+        -------
+        Packing
+
+        Raises
+        ------
+        ValueError
+            NaN or infinite centres, radii that are not positive, and a disk that overlaps
+            another disk, the floor or a wall by more than ``max_overlap`` of the radii (which
+            also catches disks outside the box and disks with the same centre).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import granpack
+        >>> c = np.array([[0.1, 0.1], [0.3, 0.1], [0.2, 0.1 + 0.2 * np.sqrt(0.75)]])
+        >>> q = granpack.Packing.from_arrays(c, np.full(3, 0.1), width=0.4)
+        >>> q.stop_counts()["external"]
+        3
+        """
         if periodic is not False:
             raise ValueError(f"periodic must be False (periodic boxes are not supported yet), "
                              f"got {periodic!r}")
@@ -112,6 +163,8 @@ class Packing:
 
     @property
     def stop(self) -> np.ndarray:
+        """How each disk stopped, in words ((N,) str; see ``stop_code``).
+        """
         return np.asarray(STOP_REASONS)[self.stop_code]
 
     def __len__(self) -> int:
@@ -119,16 +172,41 @@ class Packing:
 
     @property
     def n(self) -> int:
+        """The number of disks.
+        """
         return self.radii.size
 
     @property
     def height(self) -> float:
-        """Packed height: the highest disk top (0 for an empty packing)."""
+        """Packed height: the highest disk top (0 for an empty packing).
+        """
         return float((self.centers[:, 1] + self.radii).max()) if self.n else 0.0
 
     def first(self, k: int) -> "Packing":
-        """The packing as it was after its first k disks (of a deposit: there supports only point
-        backwards; a settled packing's disk may rest on a later one, and then this is refused)."""
+        """The packing as it was after its first k disks.
+
+        Parameters
+        ----------
+        k : int
+            0 <= k <= n.
+
+        Returns
+        -------
+        Packing
+
+        Raises
+        ------
+        ValueError
+            A bad k; or a settled packing in which one of the first k disks rests on a later
+            one (of a deposit, supports only point backwards).
+
+        Examples
+        --------
+        >>> import granpack
+        >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+        >>> p.first(50).n
+        50
+        """
         k = _validate.integer("k", k, lo=0)
         if k > self.n:
             raise ValueError(f"k must be <= n = {self.n}, got {k}")
@@ -137,16 +215,60 @@ class Packing:
                        dict(self.params, n=k), draws)
 
     def contacts(self, rel_tol: float = 1e-9):
-        """All contacts of the finished packing (see granpack.contacts.Contacts)."""
+        """All contacts of the finished packing.
+
+        Parameters
+        ----------
+        rel_tol : float, default 1e-9
+            The gap tolerance, as a fraction of r_i + r_j (see ``granpack.contacts.find``).
+
+        Returns
+        -------
+        granpack.contacts.Contacts
+
+        Raises
+        ------
+        ValueError
+            Two disks with identical centres (named).
+
+        Examples
+        --------
+        >>> import granpack
+        >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+        >>> c = p.contacts()
+        >>> bool((c.gap <= 1e-9 * 2 * p.radii.max()).all())
+        True
+        """
         from . import contacts
 
         return contacts.find(self, rel_tol)
 
     def stop_counts(self) -> dict:
+        """The number of disks that stopped each way.
+
+        Returns
+        -------
+        dict
+            Stop reason ("floor", "wall", "perched", "cradled", "external") -> count.
+
+        Examples
+        --------
+        >>> import granpack
+        >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+        >>> sum(p.stop_counts().values())
+        200
+        """
         counts = np.bincount(self.stop_code, minlength=len(STOP_REASONS))
         return {name: int(c) for name, c in zip(STOP_REASONS, counts)}
 
     def summary(self) -> dict:
+        """The packing's scalars, for results files.
+
+        Returns
+        -------
+        dict
+            ``n``, ``params`` (JSON-ready), ``stop_counts`` and ``height``.
+        """
         return {"n": self.n, "params": _jsonable(self.params), "stop_counts": self.stop_counts(),
                 "height": self.height}
 
@@ -180,7 +302,33 @@ class Packing:
     def save(self, path) -> Path:
         """Write to ``.npz`` (exact, reloadable) or ``.csv`` (for people; also reloadable).
 
-        The file appears complete or not at all (written to a temporary name, then renamed)."""
+        The file appears complete or not at all (written to a temporary name, then renamed).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Its suffix, ``.npz`` or ``.csv``, picks the format.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+
+        Raises
+        ------
+        ValueError
+            Another suffix.
+
+        Examples
+        --------
+        >>> import granpack
+        >>> p = granpack.pack(200, "M", r_max=0.05, theta=0.4, seed=0)
+        >>> import tempfile, pathlib
+        >>> with tempfile.TemporaryDirectory() as d:
+        ...     _ = p.save(pathlib.Path(d) / "p.npz")
+        ...     granpack.Packing.load(pathlib.Path(d) / "p.npz") == p
+        True
+        """
         path = Path(path)
         if path.suffix not in (".npz", ".csv"):
             raise ValueError(f"path must end in .npz or .csv, got {str(path)!r}")
@@ -208,8 +356,23 @@ class Packing:
 
     @classmethod
     def load(cls, path) -> "Packing":
-        """Read a file written by ``save``. A damaged or foreign file is a ValueError naming the
-        file (and, for a CSV, the line)."""
+        """Read a file written by ``save``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            A ``.npz`` or ``.csv`` file.
+
+        Returns
+        -------
+        Packing
+
+        Raises
+        ------
+        ValueError
+            A damaged or foreign file, naming the file (and, for a CSV, the line): bad zips,
+            missing arrays, bad JSON, wrong shapes, a checksum that does not match.
+        """
         path = Path(path)
         if path.suffix not in (".npz", ".csv"):
             raise ValueError(f"path must end in .npz or .csv, got {str(path)!r}")
@@ -543,11 +706,48 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
             progress=None) -> Packing:
     """Deposit disks of the given radii, dropped in order at abscissae ``x_drop`` (SPEC section 3).
 
-    The result is a pure function of the inputs (bit for bit). ``onto`` continues on an existing
-    Packing of the same width and walls (layered deposits): its disks come first in the result
-    and keep their indices. With ``walls=False`` the floor is unbounded and ``x_drop`` may be any
-    finite number. ``progress``, if given, is called with the number of disks placed so far every
-    few thousand disks. Ctrl-C interrupts a long run (KeyboardInterrupt).
+    The result is a pure function of the inputs (bit for bit).
+
+    Parameters
+    ----------
+    radii : (n,) array_like of float
+        Positive, at most half the width.
+    x_drop : (n,) array_like of float
+        Drop abscissae, in [r, width - r] with walls; with ``walls=False`` the floor is
+        unbounded and ``x_drop`` may be any finite number.
+    width : float, default 1.0
+        Box width (length), > 0; walls at x = 0 and x = width.
+    theta : float, default 0.0
+        Inter-particle friction angle (radians), in [0, pi/2).
+    cohesion : float, default 0.0
+        Cohesion C per contact (force, in units of disk weight Gs pi r^2), >= 0.
+    gs : float, default 1.0
+        Specific gravity Gs, > 0.
+    walls : bool, default True
+        False: an open floor without walls (for heaps), unbounded.
+    onto : Packing, optional
+        Continue on an existing Packing of the same width and walls (layered deposits): its
+        disks come first in the result and keep their indices.
+    progress : callable, optional
+        Called with the number of disks placed so far every few thousand disks.
+
+    Returns
+    -------
+    Packing
+
+    Raises
+    ------
+    ValueError
+        Bad input, naming the parameter and its value (see the docs, "Numerical limits").
+    KeyboardInterrupt
+        Ctrl-C interrupts a long run.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> p = granpack.deposit([0.05] * 3, [0.2, 0.3, 0.25], width=0.5)
+    >>> p.stop.tolist()
+    ['floor', 'floor', 'cradled']
     """
     scene = check_scene(width, theta, cohesion, gs, walls)
     r, x = check_drops(radii, x_drop, scene, onto)
@@ -617,13 +817,57 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
 
 def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, seed=None,
          drop_window=None, walls=True, progress=None, settle=None) -> Packing:
-    """Pack n disks drawn from ``gradation`` (a Gradation or a preset name "S", "M", "G").
+    """Pack n disks drawn from a gradation curve, then deposit them.
 
-    Radii are ``r_max * F^-1(A)``; ``r_max=None`` takes the gradation's own (the presets carry
-    the paper's 0.04, 0.15, 0.08). The same seed gives the same packing, bit for bit.
-    ``settle`` ("locked" or "free"; default None: the paper's packing) settles the deposit
-    (granpack.settle, SPEC 7.2); its record is ``packing.settle_record`` and its summary
-    ``packing.params["settle"]``.
+    One generator, ``numpy.random.default_rng(seed)``, draws the first n uniforms for the sizes
+    and then n for the drops. Radii are ``r_max * F^-1(A)``. The same seed gives the same
+    packing, bit for bit.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks, >= 0.
+    gradation : Gradation or {"S", "M", "G"}
+        A curve, or a preset's name.
+    r_max : float, optional
+        The largest radius; None takes the gradation's own (the presets carry the paper's 0.04,
+        0.15, 0.08).
+    width : float, default 1.0
+        Box width (length), > 0; walls at x = 0 and x = width.
+    theta : float, default 0.0
+        Inter-particle friction angle (radians), in [0, pi/2).
+    cohesion : float, default 0.0
+        Cohesion C per contact (force, in units of disk weight Gs pi r^2), >= 0.
+    gs : float, default 1.0
+        Specific gravity Gs, > 0.
+    walls : bool, default True
+        False: an open floor without walls (for heaps), unbounded.
+    seed : int or numpy.random.Generator, optional
+        A generator is used as is (it advances) and its state kept in ``params["rng_state"]``.
+    drop_window : (lo, hi), optional
+        Drop abscissae range; default the whole box. Disk k drops uniformly in
+        ``[max(lo, r_k), min(hi, width - r_k)]``; with walls off, in ``[lo, hi]``.
+    progress : callable, optional
+        As for ``deposit``.
+    settle : {None, "locked", "free"}, default None
+        Settle the deposit (``granpack.settle``, SPEC 7.2); None: the paper's packing. The
+        record is ``packing.settle_record`` and its summary ``packing.params["settle"]``.
+
+    Returns
+    -------
+    Packing
+
+    Raises
+    ------
+    ValueError
+        Bad input, naming the parameter and its value; an r_max that does not fit the box.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> p = granpack.pack(1000, "G", r_max=0.02, theta=0.4, seed=1)
+    >>> p.n, p == granpack.pack(1000, "G", r_max=0.02, theta=0.4, seed=1)
+    (1000, True)
     """
     if settle not in (None, "locked", "free"):
         raise ValueError(f"settle must be None, 'locked' or 'free', got {settle!r}")

@@ -28,8 +28,39 @@ def _need_matplotlib():
 
 def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | None = None,
                    width_in: float = 6.0, window=None):
-    """Disks to scale, coloured by stop reason (``color_by="stop"``) or by radius ("size"), with
-    the floor and walls drawn; ``window=(x0, x1, y0, y1)`` draws a measuring window."""
+    """Disks to scale, coloured by stop reason or by radius, with the floor and walls drawn.
+
+    Parameters
+    ----------
+    packing : Packing
+    color_by : {"stop", "size"}, default "stop"
+    title : str, optional
+        Default: one that says what is drawn.
+    width_in : float, default 6.0
+        Figure width (inches).
+    window : (x0, x1, y0, y1), optional
+        A measuring window to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    ValueError
+        A bad ``color_by``.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import plot
+    >>> fig = plot.packing_figure(granpack.pack(100, "S", theta=0.4, seed=0), color_by="size")
+    >>> len(fig.axes) >= 1
+    True
+    """
     _need_matplotlib()
     from matplotlib.lines import Line2D
 
@@ -121,14 +152,48 @@ def _member_ends(p, r):
 def force_network_figure(packing, result, *, quantity: str = "N", threshold: float | None = None,
                          title: str | None = None):
     """Member forces drawn between disk centres, line width proportional to magnitude, with a
-    key of widths against force. ``quantity="N"``: axial forces, compression solid and tension
-    dashed (the paper's Fig. 13); ``"V"``: shear forces (Fig. 14), by sign: V > 0 solid,
-    V < 0 dashed, where V is the shear at end j along the member's local y axis (local x from
-    disk i to disk j, i the lower index; local y 90 degrees counter-clockwise from it).
+    key of widths against force.
 
-    Every member is drawn up to ALL_MEMBERS_UP_TO members (``threshold=None``); above, members
-    under 2 % of the largest force are left out, and the title says how many are drawn.
-    ``threshold`` (a fraction of the largest force) sets the rule explicitly."""
+    Every member is drawn up to ``ALL_MEMBERS_UP_TO`` members (``threshold=None``); above,
+    members under 2 % of the largest force are left out, and the title says how many are
+    drawn.
+
+    Parameters
+    ----------
+    packing : Packing
+    result : FrameResult
+        Of ``granpack.frame.analyze``.
+    quantity : {"N", "V"}, default "N"
+        "N": axial forces, compression solid and tension dashed (the paper's Fig. 13); "V":
+        shear forces (Fig. 14), by sign: V > 0 solid, V < 0 dashed, where V is the shear at end
+        j along the member's local y axis (local x from disk i to disk j, i the lower index;
+        local y 90 degrees counter-clockwise from it).
+    threshold : float, optional
+        A fraction of the largest force below which members are left out (sets the rule
+        explicitly).
+    title : str, optional
+        Default: one that says what is drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    ValueError
+        A quantity other than "N" or "V".
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import plot
+    >>> m = granpack.pack(100, "M", theta=0.4, seed=0)
+    >>> res = granpack.frame.analyze(m, G=1e6, nu=0.3, P=0.01)
+    >>> fig = plot.force_network_figure(m, res, quantity="V")
+    """
     _need_matplotlib()
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
@@ -176,10 +241,31 @@ def force_network_figure(packing, result, *, quantity: str = "N", threshold: flo
 
 
 def rigid_network_figure(packing, result, *, threshold: float = 0.02, title: str | None = None):
-    """The rigid force network of a stability check (granpack.stability): every contact force
-    is a compression, drawn centre to centre (to the contact point at the floor and walls) with
-    line width proportional to N; the key gives the widths' forces. Contacts below
-    ``threshold`` of the largest N are left out."""
+    """The rigid force network of a stability check (``granpack.stability``).
+
+    Every contact force is a compression, drawn centre to centre (to the contact point at the
+    floor and walls) with line width proportional to N; the key gives the widths' forces.
+
+    Parameters
+    ----------
+    packing : Packing
+    result : StabilityResult
+        Of ``granpack.stability.check`` on this packing.
+    threshold : float, default 0.02
+        Contacts below this fraction of the largest N are left out.
+    title : str, optional
+        Default: one that says what is drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    """
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
 
@@ -210,7 +296,25 @@ def rigid_network_figure(packing, result, *, threshold: float = 0.02, title: str
 
 
 def settle_figure(record, *, title: str | None = None):
-    """Settling's error against its run time: unbalanced (SPEC 7.1) after each round."""
+    """Settling's error against its run time: unbalanced (SPEC 7.1) after each round.
+
+    Parameters
+    ----------
+    record : SettleRecord
+        The second value ``granpack.settle`` returns.
+    title : str, optional
+        Default: one that says what is drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(5, 3.5), layout="constrained")
@@ -258,9 +362,37 @@ def _load_arrows(ax, p, r):
 
 
 def gradation_figure(gradation, r_max: float, radii=None, *, title: str | None = None):
-    """The cumulative curve by number and by mass against diameter on a logarithmic axis, as
-    grading curves are drawn in soil mechanics (the paper's Fig. 8), with the sampled disks'
-    curves over it when ``radii`` is given."""
+    """The cumulative curve by number and by mass against diameter on a logarithmic axis.
+
+    Drawn as grading curves are in soil mechanics (the paper's Fig. 8), with the sampled disks'
+    curves over it when ``radii`` is given.
+
+    Parameters
+    ----------
+    gradation : Gradation
+    r_max : float
+        The largest radius (diameters are 2 r_max d).
+    radii : array_like, optional
+        Sampled disks.
+    title : str, optional
+        Default: one that says what is drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import plot
+    >>> fig = plot.gradation_figure(granpack.gradation.G, 0.08)
+    """
     _need_matplotlib()
     from matplotlib.figure import Figure
 
@@ -291,9 +423,27 @@ def gradation_figure(gradation, r_max: float, radii=None, *, title: str | None =
 
 
 def rose_figure(fab: dict, *, title: str = "contact orientations"):
-    """Rose diagram of disk-disk contact orientations (from granpack.measure.fabric), drawn in
-    both directions; the radius is the number of contacts per bin. The caption defines the
-    anisotropy a = 2 (F1 - F2) of the fabric tensor F = <n n> (eigenvalues F1 >= F2)."""
+    """Rose diagram of disk-disk contact orientations, drawn in both directions.
+
+    The radius is the number of contacts per bin. The caption defines the anisotropy
+    a = 2 (F1 - F2) of the fabric tensor F = <n n> (eigenvalues F1 >= F2).
+
+    Parameters
+    ----------
+    fab : dict
+        Of ``granpack.measure.fabric``.
+    title : str, default "contact orientations"
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    """
     _need_matplotlib()
     from matplotlib.figure import Figure
 
@@ -324,8 +474,26 @@ def rose_figure(fab: dict, *, title: str = "contact orientations"):
 
 
 def heap_figure(packing, repose: dict, *, title: str | None = None):
-    """A heap with the straight lines fitted to its flanks (granpack.measure.angle_of_repose)
-    and their angles."""
+    """A heap with the straight lines fitted to its flanks, and their angles.
+
+    Parameters
+    ----------
+    packing : Packing
+    repose : dict
+        Of ``granpack.measure.angle_of_repose(packing)``.
+    title : str, optional
+        Default: one that says what is drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    """
     _need_matplotlib()
     from matplotlib.lines import Line2D
 
@@ -355,7 +523,24 @@ def heap_figure(packing, repose: dict, *, title: str | None = None):
 
 
 def random_figure(check: dict, *, title: str = "uniform draws"):
-    """Histogram of the uniform draws with the expected count (the paper's Fig. 7)."""
+    """Histogram of the uniform draws with the expected count (the paper's Fig. 7).
+
+    Parameters
+    ----------
+    check : dict
+        Of ``granpack.measure.random_check``.
+    title : str, default "uniform draws"
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Not attached to pyplot: save it with ``save``, or show it in a notebook.
+
+    Raises
+    ------
+    ImportError
+        Without matplotlib (``pip install 'granpack[plot]'``).
+    """
     _need_matplotlib()
     from matplotlib.figure import Figure
 
@@ -373,8 +558,20 @@ def random_figure(check: dict, *, title: str = "uniform draws"):
 
 
 def save(fig, path, dpi: int = 150) -> Path:
-    """Write a figure to ``path``, complete or not at all, cropped to its content (equal-aspect
-    axes otherwise leave bands of white)."""
+    """Write a figure, complete or not at all, cropped to its content (equal-aspect axes
+    otherwise leave bands of white).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or os.PathLike
+        Its suffix picks the format (png, pdf, svg, ...).
+    dpi : int, default 150
+
+    Returns
+    -------
+    pathlib.Path
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi, bbox_inches="tight",
@@ -382,5 +579,6 @@ def save(fig, path, dpi: int = 150) -> Path:
     return path
 
 
-__all__ = ["packing_figure", "force_network_figure", "gradation_figure", "rose_figure",
-           "heap_figure", "random_figure", "save", "STOP_COLORS", "STOP_REASONS"]
+__all__ = ["packing_figure", "force_network_figure", "rigid_network_figure", "settle_figure",
+           "gradation_figure", "rose_figure", "heap_figure", "random_figure", "save",
+           "STOP_COLORS", "STOP_REASONS"]

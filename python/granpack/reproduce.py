@@ -114,8 +114,37 @@ def _settled_section(table, repose, seeds: int, quiet: bool) -> list:
 
 
 def reproduce(out, seeds: int = 50, quiet: bool = False, client=None, workers=None) -> Path:
-    """Run everything and write ``out/report.md``; returns its path. Table 1 runs through
-    granpack.sweep: on ``client`` (a dask.distributed Client), or a LocalCluster of ``workers``."""
+    """Rerun the paper's experiments and write ``out/report.md`` with its figures.
+
+    The seven Fig. 9 packings, Table 1 over seeds (at N = 100 and N = 10,000) beside the
+    paper's values, the angle of repose against theta, the force networks of Figs. 13-14 and
+    the random-number check, before and after settling; the report says in words where the
+    model agrees and where not.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The folder.
+    seeds : int, default 50
+        Seeds per Table 1 entry, >= 2.
+    quiet : bool, default False
+        No progress or warnings on stderr.
+    client : dask.distributed.Client, optional
+        Table 1 runs through ``granpack.sweep`` on it, or on a LocalCluster of ``workers``.
+    workers : int, optional
+
+    Returns
+    -------
+    pathlib.Path
+        The report's path.
+
+    Raises
+    ------
+    ValueError
+        ``seeds`` not an integer >= 2.
+    ImportError
+        Without matplotlib, pandas, dask.distributed or pyarrow (``granpack[all]``).
+    """
     from ._extras import need
     from ._progress import bar
 

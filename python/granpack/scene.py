@@ -2,7 +2,7 @@
 run: [pack] (always), [settle], [measure], [frame], [figures] and [export]. Scenes are checked key
 by key before anything runs: an unknown key, a wrong type or a value out of range is a ValueError
 naming the file, the key, the value and its unit. ``EXAMPLE`` (``granpack scene --example``) is a
-scene with every key, commented; in short:
+scene with every key, commented; in short::
 
     name = "fig12"
     title = "Fig. 12: type M, theta 0.4, under vertical and horizontal loads"
@@ -100,6 +100,25 @@ DEFAULT = {"name": "fig9a", "title": "Fig. 9(a): 100 disks of type S, theta 0, C
 
 @dataclass
 class Scene:
+    """A checked scene: the stages to run and their parameters (see the module docstring).
+
+    Attributes
+    ----------
+    name, title : str
+    pack : dict
+        Keyword arguments of ``granpack.pack``.
+    source : str
+        Where it came from, for messages.
+    measure, frame, settle, export : dict or None
+        Each stage's parameters; None: the stage does not run.
+    figures : list of str
+        The figures to draw.
+    dpi : int
+    window : bool
+        Draw the measuring window on packing figures.
+    figures_asked : bool
+        A [figures] table: without one, packing.png is optional.
+    """
     name: str
     title: str
     pack: dict = field(default_factory=dict)  # keyword arguments of granpack.pack
@@ -135,6 +154,31 @@ def _check(table: dict, allowed: dict, where: str, source: str) -> None:
 
 
 def from_dict(data: dict, source: str = "<dict>") -> Scene:
+    """A Scene from data in the scene-file format, checked key by key.
+
+    Parameters
+    ----------
+    data : dict
+    source : str, default "<dict>"
+        For messages.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    ValueError
+        An unknown key, a wrong type or a value out of range, in one line naming the source,
+        the key, the value and its unit.
+
+    Examples
+    --------
+    >>> from granpack import scene
+    >>> s = scene.from_dict({"pack": {"n": 100, "gradation": "M", "theta": 0.4}, "measure": {}})
+    >>> s.pack["n"], s.measure is not None, s.frame
+    (100, True, None)
+    """
     _check(data, _TOP, "", source)
     pack = dict(data.get("pack", {}))
     _check(pack, _PACK, "pack.", source)
@@ -264,7 +308,23 @@ def _export(table: dict, source: str) -> dict:
 
 
 def read_toml(path, what: str = "scene") -> dict:
-    """A TOML file as a dict; a missing file or bad TOML is a ValueError naming the file."""
+    """A TOML file as a dict.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    what : str, default "scene"
+        What the file is, for messages.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        A missing file or bad TOML, naming the file.
+    """
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{what} file {str(path)!r} does not exist")
@@ -278,8 +338,25 @@ def read_toml(path, what: str = "scene") -> dict:
 
 
 def override(data: dict, sets, source: str = "<dict>") -> dict:
-    """``data`` with ``--set`` overrides applied: each "section.key=VALUE" (VALUE in TOML syntax;
-    a bare word is a string, so pack.gradation=M works). Checked like the file afterwards."""
+    """``data`` with ``--set`` overrides applied, checked like the file afterwards.
+
+    Parameters
+    ----------
+    data : dict
+    sets : sequence of str
+        Each "section.key=VALUE" (VALUE in TOML syntax; a bare word is a string, so
+        pack.gradation=M works).
+    source : str, default "<dict>"
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        A malformed override.
+    """
     import copy
 
     data = copy.deepcopy(data)
@@ -302,7 +379,22 @@ def override(data: dict, sets, source: str = "<dict>") -> dict:
 
 
 def load(path, sets=()) -> Scene:
-    """A scene file, with optional ``--set`` overrides (see ``override``)."""
+    """A scene file, with optional ``--set`` overrides (see ``override``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    sets : sequence of str, default ()
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    ValueError
+        A missing file, bad TOML, or a scene that does not check.
+    """
     source = str(path)
     data = read_toml(path, "scene")
     if sets:
@@ -312,6 +404,17 @@ def load(path, sets=()) -> Scene:
 
 
 def default(sets=()) -> Scene:
+    """The built-in default scene, Fig. 9(a) (``granpack run`` without a file).
+
+    Parameters
+    ----------
+    sets : sequence of str, default ()
+        ``--set`` overrides.
+
+    Returns
+    -------
+    Scene
+    """
     source = "<built-in default: Fig. 9(a)>"
     if sets:
         return from_dict(override(DEFAULT, sets, source), _with_sets(source, sets))

@@ -97,7 +97,19 @@ class SettleRecord:
     round; a descent row is a check every ``_descent.CHECK_EVERY`` steps or when a step gains
     nothing). ``final`` is the check of the returned packing. ``stop_reason``: "stable",
     "max_steps" (the descent's budget ran out), or "no_stable_heap" (theta = 0, C = 0 on an
-    open floor: only a single layer stands, and the rounds' last state is returned)."""
+    open floor: only a single layer stands, and the rounds' last state is returned).
+
+    Attributes
+    ----------
+    round, released, unbalanced, stable, time, steps : ndarray
+        One entry per row of the record, as above.
+    converged : bool
+        Whether the returned packing is stable.
+    stop_reason : str
+    rotation : str
+    final : stability.StabilityResult
+        The check of the returned packing (with its certificate when stable).
+    """
 
     round: np.ndarray
     released: np.ndarray
@@ -222,18 +234,51 @@ def _stuck_depth(depth: np.ndarray, unstable: np.ndarray, centers: np.ndarray,
 
 def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
            max_steps: int = 10000, progress=None, time_limit: float = 3600.0):
-    """Settle a packing (SPEC 7.2); returns ``(Packing, SettleRecord)``.
+    """Settle a packing (SPEC 7.2): rounds of check, release and re-fall, then the descent.
 
-    rotation: "free" (the default: round disks roll, the physical case of SPEC 7.2) or
-    "locked" (the paper's blocks, which slide but never turn). max_rounds: rounds of the SPEC 3
-    rule before the descent takes over; max_steps: the descent's steps at most.
     The disks keep their indices; stop reasons and supports describe the final positions. The
     final packing is checked by ``stability.check`` (``record.final``, with its certificate when
-    stable), and ``record.converged`` says whether it is stable. ``progress(row, record_row)``
-    is called after each row of the record with a dict (round, released, unbalanced, stable,
-    time, steps). Ctrl-C interrupts (KeyboardInterrupt). Raises StabilityError when the packing
-    is not stable within ``time_limit`` seconds; the error's ``packing`` and ``record`` are what
-    settling had reached (as last checked).
+    stable), and ``record.converged`` says whether it is stable.
+
+    Parameters
+    ----------
+    packing : Packing
+    rotation : {"free", "locked"}, default "free"
+        "free": round disks roll, the physical case of SPEC 7.2; "locked": the paper's blocks,
+        which slide but never turn.
+    max_rounds : int, default 100
+        Rounds of the SPEC 3 rule before the descent takes over.
+    max_steps : int, default 10000
+        The descent's steps at most.
+    progress : callable, optional
+        ``progress(row, record_row)`` is called after each row of the record with a dict
+        (round, released, unbalanced, stable, time, steps).
+    time_limit : float, default 3600.0
+        Seconds.
+
+    Returns
+    -------
+    packing : Packing
+        The settled packing.
+    record : SettleRecord
+
+    Raises
+    ------
+    StabilityError
+        The packing is not stable within ``time_limit`` seconds; the error's ``packing`` and
+        ``record`` are what settling had reached (as last checked).
+    ValueError
+        Bad parameters (checked before any work).
+    KeyboardInterrupt
+        Ctrl-C interrupts.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> p = granpack.pack(150, "S", r_max=0.04, theta=0.4, seed=2)
+    >>> settled, record = granpack.settle(p)
+    >>> record.converged, settled.n
+    (True, 150)
     """
     if not isinstance(rotation, str) or rotation not in stability.ROTATIONS:
         raise ValueError(f"rotation must be one of {stability.ROTATIONS}, got {rotation!r}")

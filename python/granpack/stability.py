@@ -68,7 +68,11 @@ _FEAS_TOL = 1e-9     # HiGHS's primal feasibility tolerance, in units of each di
 
 class StabilityError(RuntimeError):
     """HiGHS could not decide the LP (time limit, numerical trouble): the packing is not known
-    to be stable or unstable."""
+    to be stable or unstable.
+
+    Also raised by ``granpack.settle`` when no stable packing is reached within its time
+    limit; its ``packing`` and ``record`` attributes are then what settling reached.
+    """
 
 
 @dataclass(frozen=True, repr=False)
@@ -82,7 +86,35 @@ class StabilityResult:
     load left acting on it, the direction a collapse starts in (minus the slack the LP added).
     ``residual`` is the L1 norm of (applied loads + contact forces) over all disks and all
     equations, divided by the total weight: the LP's own accuracy (for a stable packing it is
-    what the forces fail equilibrium by; for an unstable one it includes ``unbalanced``)."""
+    what the forces fail equilibrium by; for an unstable one it includes ``unbalanced``).
+
+    Attributes
+    ----------
+    stable : bool
+    unbalanced : float
+        SPEC 7.1: the least L1 force that must be added to the equilibrium equations (moment
+        equations over the radius), divided by the total weight; 0 when stable.
+    unstable : ndarray of int
+        The disks whose equilibrium rows needed slack.
+    slack : (n,) ndarray of float
+        Each disk's total slack (a force).
+    imbalance : (n, 3) ndarray of float
+        What each disk's contacts could not balance (see above).
+    i, j : (M,) ndarray of int
+        The contacts, in the order of ``Packing.contacts()``.
+    normal : (M, 2) ndarray of float
+    N, T, margin : (M,) ndarray of float
+        Normal force (>= 0), tangential force and Coulomb margin per contact.
+    rotation : str
+    status : str
+        HiGHS's model status.
+    residual : float
+    total_weight : float
+    timings : dict
+        Seconds per phase.
+    certificate : certificate.Verification or None
+        For a stable verdict, the independent check of its forces.
+    """
 
     stable: bool
     unbalanced: float
@@ -147,20 +179,37 @@ def _load_scale(f, radii, dof):
     return np.where(s > 0, s, mean)
 
 
-def _polished(packing, c, f, rotation, N, T, scale, newton=20):
+class _TooSlow(Exception):
+    """The polish's first Newton step took longer than it was allowed (``_polished``)."""
+
+
+def _polished(packing, c, f, rotation, N, T, scale, newton=20, first_step=None):
     """(N, T, first verification, final verification): the forces checked by
     certificate.verify; if they fail, first corrected onto exact equilibrium inside their cones
-    (``_core.project_forces``, at most ``newton`` steps) and checked again."""
+    (``_core.project_forces``, at most ``newton`` steps) and checked again. ``first_step``
+    (seconds): the first Newton step runs alone, and _TooSlow is raised if it took longer."""
     from . import _core, certificate
 
     v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
     if v.ok:
         return N, T, v, v
-    N2, T2, _, _ = _core.project_forces(
-        packing.radii, scale, np.ascontiguousarray(f), rotation == "free",
-        float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
-        np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, newton,
-        0.1 * certificate.TOLERANCE)
+
+    def steps(N, T, k):
+        return _core.project_forces(
+            packing.radii, scale, np.ascontiguousarray(f), rotation == "free",
+            float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
+            np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, k,
+            0.1 * certificate.TOLERANCE)
+
+    if first_step is not None:
+        t = time.perf_counter()
+        N, T, worst, _ = steps(N, T, 1)
+        if time.perf_counter() - t > first_step:
+            raise _TooSlow
+        newton -= 1
+        if worst <= 0.1 * certificate.TOLERANCE:
+            newton = 0
+    N2, T2, _, _ = steps(N, T, newton) if newton > 0 else (N, T, None, None)
     return N2, T2, v, certificate.verify(packing, c.i, c.j, N2, T2, rotation=rotation, loads=f)
 
 
@@ -182,8 +231,23 @@ def _refuse_overlaps(packing, c) -> None:
 
 
 def assemble(packing, contacts, rotation: str):
-    """The equilibrium matrix (CSC, rows: fx, fy[, m/r] per disk; columns a, [b], [tau] per
-    contact) in vectorised NumPy, and the column layout."""
+    """The equilibrium matrix of the stability LP, in vectorised NumPy.
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : granpack.contacts.Contacts
+    rotation : {"locked", "free"}
+
+    Returns
+    -------
+    A : scipy.sparse.csc_matrix
+        Rows: fx, fy[, m/r] per disk; columns a, [b], [tau] per contact.
+    lower, upper : ndarray of float
+        The columns' bounds (0 and inf; C for the cohesive shear columns).
+    cols : list of (float, float)
+        The column layout: (N, T) of a unit value of each block of M columns.
+    """
     import scipy.sparse as sp
 
     n, m = packing.n, len(contacts)
@@ -361,7 +425,17 @@ _STATUS_MEANING = {
 
 
 def status_text(status: str) -> str:
-    """A HiGHS model status with what it means for the user."""
+    """A HiGHS model status with what it means for the user.
+
+    Parameters
+    ----------
+    status : str
+        HiGHS's model status.
+
+    Returns
+    -------
+    str
+    """
     meaning = _STATUS_MEANING.get(status)
     return f"status {status!r}" + (f" ({meaning})" if meaning else "")
 
@@ -540,14 +614,21 @@ _SPLIT_TOL = 1e-8       # its residual (of each disk's load) before the forces a
 _SPLIT_MEMORY = 5       # Anderson acceleration over the last 5 steps (fewer iterations, measured:
                         # bench/results/check-splitting.md)
 # A point is polished only when no disk's equations are off by more than _SPLIT_OFFER of its
-# load. A Newton step of the polish costs about one factorisation (0.04-0.4 s at 10^4 disks,
-# ~10 s on a 10^5-disk lattice) and a splitting iteration one solve with the kept factor, so
-# small packings are polished early (a marginally stable settled 10^4 packing: from 0.96 after
-# 25 iterations, in 12 Newton steps, where the splitting alone needs ~1500 iterations; a stable
-# 10^4 deposit from 69 in 23 steps) and large ones only once nearly converged. On unstable
-# packings the equations stay off by more (230 on a 10^4 deposit): a point still off by more
-# than 100 after 100 iterations ends the splitting, and the LP decides.
-_SPLIT_OFFER = {"small": 100.0, "large": 1e-2}
+# load. A Newton step of the polish costs about one factorisation and a splitting iteration
+# one solve with the kept factor, so polishing early pays where a factorisation is cheap: a
+# marginally stable settled 10^4 packing from 0.96 after 25 iterations, in 12 Newton steps,
+# where the splitting alone needs ~1500 iterations; a stable 10^4 deposit from 69 in 23 steps;
+# a free-settled 10^5 packing from 25 iterations in 26 steps of 0.6 s (20 s in all, against 100
+# s when it waited for _SPLIT_NEAR). It does not on a 10^5-disk lattice, where a step takes
+# 7-14 s (locked; 25 s free) and the residual falls slowly (5.6 to 3.1 in 7 steps). Above
+# _SPLIT_SMALL disks the first Newton step of an early polish therefore runs alone, and if it
+# took longer than half the splitting so far (measured: 13.6 s against 10 s on the lattice,
+# 1.1 s against 4 s on the settled packing) the splitting goes on and polishes only within
+# _SPLIT_NEAR. On unstable packings the equations stay off by more (230 on a 10^4 deposit): a
+# point still off by more than _SPLIT_OFFER after 100 iterations ends the splitting, and the
+# LP decides.
+_SPLIT_OFFER = 100.0
+_SPLIT_NEAR = 1e-2
 _SPLIT_SMALL = 20000    # disks
 _SPLIT_NEWTON = 30      # Newton steps of a polish at most (those that verified took 3-26)
 
@@ -577,16 +658,23 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
         N = np.maximum(sum(cn * q for (cn, _), q in zip(cols, parts)), 0.0)
         return N, sum(ct * q for (_, ct), q in zip(cols, parts))
 
-    threshold = _SPLIT_OFFER["small" if packing.n <= _SPLIT_SMALL else "large"]
+    threshold = [_SPLIT_OFFER]
     offers = [0]
 
     def offer(x, residual):
         offers[0] += 1
-        if offers[0] >= 2 and residual > _SPLIT_OFFER["small"]:
+        if offers[0] >= 2 and residual > _SPLIT_OFFER:
             raise _NoProof  # still far off after 100 iterations: unstable, most likely
-        if residual > threshold:
+        if residual > threshold[0]:
             return False
-        N, T, _, v = _polished(packing, c, f, rotation, *forces(x), weight, _SPLIT_NEWTON)
+        guard = packing.n > _SPLIT_SMALL and residual > _SPLIT_NEAR
+        try:
+            N, T, _, v = _polished(packing, c, f, rotation, *forces(x), weight, _SPLIT_NEWTON,
+                                   first_step=0.5 * (time.perf_counter() - t) if guard else None)
+        except _TooSlow:  # factorisations are dear here: polish only when nearly there
+            timings["splitting_polish_slow"] = timings.get("splitting_polish_slow", 0) + 1
+            threshold[0] = _SPLIT_NEAR
+            return False
         timings["splitting_offers"] = timings.get("splitting_offers", 0) + 1
         if not v.ok:  # a polish that fails means an unstable (or marginal) packing, most likely:
             raise _NoProof  # one such costs up to 30 factorisations, so the LP decides now
@@ -637,29 +725,66 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
           contacts=None, warm=None) -> StabilityResult:
     """Is the packing statically stable (SPEC section 7.1)?
 
-    rotation: "locked" (disks slide but never roll: the paper's assumption) or "free" (disks
-    also roll: a moment equation per disk). loads: None (self-weight) or what
-    ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of Fx, Fy, M). theta, C and Gs come
-    from the packing; the contacts are ``packing.contacts()`` (floor and walls included).
-    method: "auto" (the splitting route first unless a ``warm`` start applies, see the module's
-    docstring; then the LP as "lp"), "lp" (the LP alone), HiGHS's "simplex", "ipm", "dual"
-    (the slack LP through its dual by the dual simplex). "lp" uses the interior point for the
-    feasibility LP; for the slack LP the interior point with crossover with rotation "locked";
-    with rotation "free" the dual when the feasibility LP ran and failed and no ``warm`` is
-    given, else the interior point: the fastest measured, see the module's docstring.
-    feasibility_first=False solves the
-    slack LP at once (the alternative measured in the benchmark); warm_start=False starts the
-    simplex (method="simplex") from HiGHS's own basis instead of one built from the recorded
-    supports (measured: it helps with rotation "free", not "locked"). warm: the StabilityResult
-    of an earlier check of a packing of the same disks (same rotation; e.g. the previous round
-    of settling): the slack LP is solved by HiGHS's primal simplex from that result's optimal
-    basis, mapped onto this LP (contact columns by their (i, j) pair, slack columns and rows by
-    disk; new contacts start at 0), which HiGHS completes and repairs, without the feasibility
-    LP, when at most 20 % of the contacts are new or have moved (else as without warm: the
-    interior point is faster then);
-    ignored when that result has no basis (it was stable). The answer means the same (the same
-    optimum); the unstable set is the vertex the simplex reaches. Raises StabilityError when
-    HiGHS cannot decide the LP, ValueError on bad input or overlapping disks.
+    theta, C and Gs come from the packing; the contacts are ``packing.contacts()`` (floor and
+    walls included).
+
+    Parameters
+    ----------
+    packing : Packing
+    rotation : {"locked", "free"}, default "locked"
+        "locked": disks slide but never roll (the paper's assumption); "free": disks also
+        roll (a moment equation per disk).
+    loads : optional
+        None (self-weight) or what ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of
+        Fx, Fy, M).
+    time_limit : float, default 3600.0
+        Seconds per LP.
+    method : {"auto", "lp", "simplex", "ipm", "dual"}, default "auto"
+        "auto": the splitting route first unless a ``warm`` start applies (see the module's
+        docstring), then the LP as "lp"; "lp": the LP alone; HiGHS's "simplex", "ipm", "dual"
+        (the slack LP through its dual by the dual simplex). "lp" uses the interior point for
+        the feasibility LP; for the slack LP the interior point with crossover with rotation
+        "locked"; with rotation "free" the dual when the feasibility LP ran and failed and no
+        ``warm`` is given, else the interior point: the fastest measured, see the module's
+        docstring.
+    feasibility_first : bool, default True
+        False solves the slack LP at once (the alternative measured in the benchmark).
+    warm_start : bool, default True
+        False starts the simplex (method="simplex") from HiGHS's own basis instead of one built
+        from the recorded supports (measured: it helps with rotation "free", not "locked").
+    contacts : granpack.contacts.Contacts, optional
+        ``packing.contacts()`` when not given.
+    warm : StabilityResult, optional
+        Of an earlier check of a packing of the same disks (same rotation; e.g. the previous
+        round of settling): the slack LP is solved by HiGHS's primal simplex from that result's
+        optimal basis, mapped onto this LP (contact columns by their (i, j) pair, slack columns
+        and rows by disk; new contacts start at 0), which HiGHS completes and repairs, without
+        the feasibility LP, when at most 20 % of the contacts are new or have moved (else as
+        without warm: the interior point is faster then); ignored when that result has no basis
+        (it was stable). The answer means the same (the same optimum); the unstable set is the
+        vertex the simplex reaches.
+
+    Returns
+    -------
+    StabilityResult
+        A stable verdict carries its ``certificate``.
+
+    Raises
+    ------
+    StabilityError
+        HiGHS cannot decide the LP.
+    ValueError
+        Bad input, or overlapping disks.
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import stability
+    >>> p = granpack.deposit([0.05] * 3, [0.2, 0.3, 0.25], width=0.5, theta=0.4)
+    >>> stability.check(p, rotation="locked").stable
+    True
+    >>> stability.check(p, rotation="free").stable
+    True
     """
     from ._extras import need
 

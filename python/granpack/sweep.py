@@ -45,6 +45,21 @@ RESULT_COLUMNS = ("n", "height", "e", "porosity", "z", "z_without_rattlers", "ra
 
 @dataclass
 class Sweep:
+    """A checked sweep: a base scene, the axes to vary and the seeds.
+
+    Attributes
+    ----------
+    name : str
+    base : dict
+        Scene data (as in a scene TOML).
+    axes : dict
+        "section.key" -> list of values.
+    seeds : list of int
+    source : str
+        Where it came from, for messages.
+    tasks : list of dict
+        The Cartesian product of the axes and the seeds, one dict of values per task.
+    """
     name: str
     base: dict                 # scene data (as in a scene TOML)
     axes: dict                 # "section.key" -> list of values
@@ -70,8 +85,21 @@ def _canonical(data) -> str:
 
 
 def task_id(base: dict, params: dict) -> str:
-    """The key of one task: a hash of its whole scene (the base with the task's axis values and
-    seed applied), so that a changed base scene never matches rows of the old one."""
+    """The key of one task: a hash of its whole scene.
+
+    The base with the task's axis values and seed applied, so that a changed base scene never
+    matches rows of the old one.
+
+    Parameters
+    ----------
+    base : dict
+    params : dict
+        The task's "section.key" values.
+
+    Returns
+    -------
+    str
+    """
     return hashlib.sha1(_canonical(_apply(base, params)).encode()).hexdigest()[:16]
 
 
@@ -84,6 +112,35 @@ def _apply(base: dict, params: dict) -> dict:
 
 
 def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
+    """A Sweep from data in the sweep-file format.
+
+    Parameters
+    ----------
+    data : dict
+        ``name``, ``scene`` (a scene file, relative to ``base_dir``) or ``base`` (a scene
+        table), ``axes`` and ``seeds`` (n for 0..n-1, or a list).
+    source : str, default "<dict>"
+        For messages.
+    base_dir : pathlib.Path, optional
+        Where ``scene`` is looked up.
+
+    Returns
+    -------
+    Sweep
+
+    Raises
+    ------
+    ValueError
+        Unknown keys, bad axes or seeds, or a base scene that does not check, naming the key.
+
+    Examples
+    --------
+    >>> from granpack import sweep
+    >>> s = sweep.from_dict({"name": "f", "base": {"pack": {"n": 50}}, "seeds": 2,
+    ...                      "axes": {"pack.theta": [0.0, 0.4]}})
+    >>> len(s.tasks)
+    4
+    """
     if not isinstance(data, dict):
         raise ValueError(f"sweep {source}: must be a table (dict), got {type(data).__name__}")
     allowed = {"name", "scene", "base", "axes", "seeds"}
@@ -150,13 +207,40 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
 
 
 def load(path) -> Sweep:
+    """A Sweep from a sweep file (TOML; see the module docstring).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    Sweep
+
+    Raises
+    ------
+    ValueError
+        A missing file, bad TOML, or a sweep that does not check, naming the file.
+    """
     path = Path(path)
     return from_dict(scenes.read_toml(path, "sweep"), str(path), path.parent)
 
 
 def run_task(base: dict, params: dict) -> dict:
-    """One task, on a worker: build the packing, run the scene's stages (the runner's own
-    stage code), return scalars."""
+    """One task, on a worker: build the packing, run the scene's stages (the runner's own stage
+    code), return scalars.
+
+    Parameters
+    ----------
+    base : dict
+    params : dict
+
+    Returns
+    -------
+    dict
+        One row: the task's parameters and ``RESULT_COLUMNS`` (and frame summaries when the
+        scene has a frame stage); ``error`` and ``traceback`` when the task failed.
+    """
     from .packing import pack
     from .runner import check_stages, frame_stage, measure_stage
 
@@ -187,7 +271,18 @@ def run_task(base: dict, params: dict) -> dict:
 
 def run_chunk(base: dict, tasks: list) -> list:
     """Several tasks in one Dask task: the scheduler's cost per task (milliseconds) would
-    otherwise match the cost of a small packing."""
+    otherwise match the cost of a small packing.
+
+    Parameters
+    ----------
+    base : dict
+    tasks : list of dict
+
+    Returns
+    -------
+    list of dict
+        One row per task (``run_task``).
+    """
     return [run_task(base, t) for t in tasks]
 
 
@@ -207,11 +302,38 @@ def _read_rows(path: Path) -> list:
 
 def run(spec, client=None, *, out=None, workers: int | None = None, progress: bool = True,
         chunk: int | None = None):
-    """Run a sweep (a Sweep, a sweep file path, or a dict in the sweep-file format) and return
-    a pandas DataFrame, one row per task. ``client``: a dask.distributed Client; None starts a
-    LocalCluster of ``workers`` processes (default: the cores). ``out``: a folder for rows,
-    tables and figures (and for resuming); None keeps everything in memory. ``chunk``: tasks
-    per Dask task (default: enough for about 20 chunks per worker, at most 50 tasks)."""
+    """Run a sweep and return its table, one row per task.
+
+    Parameters
+    ----------
+    spec : Sweep, str, os.PathLike or dict
+        A Sweep, a sweep file's path, or a dict in the sweep-file format.
+    client : dask.distributed.Client, optional
+        None starts a LocalCluster of ``workers`` processes (threads in one process when called
+        from a script's top level without an ``if __name__ == "__main__":`` guard).
+    out : str or os.PathLike, optional
+        A folder for rows, tables and figures, and for resuming; None keeps everything in
+        memory.
+    workers : int, optional
+        Default: the cores.
+    progress : bool, default True
+        A progress bar on a terminal.
+    chunk : int, optional
+        Tasks per Dask task; default: enough for about 20 chunks per worker, at most 50 tasks.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per task (the task's parameters, ``task``, ``error``, and the result columns).
+
+    Raises
+    ------
+    ValueError
+        A bad sweep, bad options, or an ``out`` folder whose earlier sweep had another base
+        scene (naming what changed).
+    KeyboardInterrupt
+        Ctrl-C cancels what is outstanding; the finished rows are kept in ``out``.
+    """
     sweep = spec if isinstance(spec, Sweep) else (load(spec) if isinstance(spec, (str, Path))
                                                   else from_dict(spec))
     if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1):
@@ -345,7 +467,21 @@ def _run(sweep: Sweep, client, out, workers, progress, chunk):
 
 
 def summarize(df, axes) -> "object":
-    """Group over seeds: mean, sd, 95 % interval and count of every result column."""
+    """Group over seeds: mean, sd, 95 % interval and count of every result column.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Of ``run``.
+    axes : list of str
+        The columns to group by.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per group: the axes, ``count``, and ``<column>_mean``, ``_sd``, ``_ci_lo``,
+        ``_ci_hi`` (exact Student-t quantiles) for every numeric result column.
+    """
     import pandas as pd
 
     from ._stats import t_quantile
