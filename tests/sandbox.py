@@ -42,7 +42,9 @@ for line in sys.stdin:
             exec(case["code"], ns)
             out = {"status": "ok", "result": ns.get("result")}
         except BaseException as e:
-            out = {"status": "raised", "type": type(e).__name__, "msg": str(e)[:2000]}
+            # a subclass of ValueError (io.FileError) is a ValueError to the campaign
+            name = "ValueError" if isinstance(e, ValueError) else type(e).__name__
+            out = {"status": "raised", "type": name, "msg": str(e)[:2000]}
         try:
             data = json.dumps(out, default=repr)
         except Exception as e:

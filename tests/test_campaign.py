@@ -225,6 +225,76 @@ def test_cli_exit_codes(box):
         judge(box, code, "ok")
 
 
+# -- the newer paths: stability, settling, import and export (issue 20) --------------------------
+NEW_SETUP = ("from granpack import stability, export, io\n"
+             "p = granpack.pack(30, 'S', r_max=0.08, theta=0.4, seed=0)\n")
+NEW_BAD = [
+    ("stability.check(p, loads=np.zeros((3, 3)))", "loads must be .* N = 30"),
+    ("stability.check(p, rotation=np.array(['free']))", "rotation must be one of"),
+    ("stability.check(os.path.join(tmp, 'p.npz'))", "packing must be a Packing"),
+    ("stability.check(p, time_limit=0)", "time_limit must be > 0"),
+    ("stability.check(p, time_limit=math.nan)", "time_limit must be a finite"),
+    ("stability.check(p, method='admm')", "method must be one of"),
+    ("stability.check(p, warm=5)", "warm must be a StabilityResult"),
+    ("stability.check(granpack.pack(0, 'S'))", "no disks"),
+    ("granpack.settle(p, max_rounds=0)", "max_rounds must be >= 1"),
+    ("granpack.settle(p, max_steps=-1)", "max_steps must be >= 1"),
+    ("granpack.settle(p, rotation='sideways')", "rotation must be one of"),
+    ("granpack.settle(p, time_limit=math.inf)", "time_limit must be a finite"),
+    ("granpack.settle(p, progress=3)", "progress must be callable"),
+    ("granpack.settle('p.npz')", "packing must be a Packing"),
+    ("granpack.Packing.from_arrays([[0.5, 0.1], [0.5, 0.1]], [0.1, 0.1], width=1.0)", "identical centres"),
+    ("granpack.Packing.from_arrays([[0.5, 0.1], [0.55, 0.1]], [0.1, 0.1], width=1.0)", "overlaps disk 1 by 0.15"),
+    ("granpack.Packing.from_arrays([[0.5, math.nan]], [0.1], width=1.0)", r"centers\[0\] must be finite"),
+    ("granpack.Packing.from_arrays([[0.5, 0.1]], [-0.1], width=1.0)", r"radii\[0\] must be positive"),
+    ("granpack.Packing.from_arrays([[1.5, 0.1]], [0.1], width=1.0)", "overlaps the right wall"),
+    ("granpack.Packing.from_arrays([[0.5, 0.1]], [0.1], width=1.0, max_overlap=-1)", "max_overlap must be >= 0"),
+    ("io.read_lammps_data(os.path.join(tmp, 'missing.data'))", "is not a file"),
+    ("open(os.path.join(tmp, 'e.data'), 'w').close(); io.read_lammps_data(os.path.join(tmp, 'e.data'))",
+     "e.data: no 'atoms' count"),
+    ("open(os.path.join(tmp, 'g.xyz'), 'wb').write(bytes(range(256))); io.read_xyz(os.path.join(tmp, 'g.xyz'))",
+     "g.xyz, line 2: not UTF-8"),
+    ("open(os.path.join(tmp, 't.txt'), 'w').write('0.5 0.1 0.1\\n0.5 0.1 0.1\\n'); "
+     "io.read_text(os.path.join(tmp, 't.txt'), width=1.0)", "t.txt: disks 0 and 1 have identical centres"),
+    ("export.lammps(p, tmp)", "is a directory, not a file name"),
+    ("export.lammps(p, os.path.join(tmp, 'x.data'), types='colour')", "types must be"),
+    ("export.lammps(p, os.path.join(tmp, 'x.data'), mass='heavy')", "mass must be"),
+    ("export.xyz(p, os.path.join(tmp, 'x.xyz'), types=0)", "types must be between 1 and"),
+    ("export.vtk(p, os.path.join(tmp, 'x.vtu'), forces={'N': np.zeros(3)})", "forces: give the contact pairs"),
+    ("export.write(p, os.path.join(tmp, 'x.q'), 'q')", "to must be one of"),
+]
+# Right answers, each checked by an invariant: the force verifier, no overlap, a round trip, the
+# same verdict under a scaled load; and interrupted runs that leave no file behind.
+NEW_OK = [
+    "from granpack import certificate\n"
+    "q = granpack.pack(40, 'S', r_max=0.08, theta=1.5, seed=1)\n"
+    "r = stability.check(q, rotation='locked')\n"
+    "result = (not r.stable) or certificate.verify(q, r.i, r.j, r.N, r.T, rotation='locked').ok",
+    "w = granpack.loads.nodal(p, None)\n"
+    "a, b = stability.check(p, rotation='free'), stability.check(p, rotation='free', loads=w * 1e-12)\n"
+    "result = a.stable == b.stable and abs(a.unbalanced - b.unbalanced) <= 1e-6",
+    "q, rec = granpack.settle(p, time_limit=120)\nc = q.contacts()\n"
+    "result = rec.converged and stability.check(q, rotation='free').stable and bool((c.gap >= -1e-9).all())",
+    "f = os.path.join(tmp, 'p.data'); export.lammps(p, f); q = io.read_lammps_data(f, theta=0.4)\n"
+    "result = bool(np.array_equal(q.centers, p.centers) and np.array_equal(q.radii, p.radii))",
+    "f = os.path.join(tmp, 'p.xyz'); export.xyz(p, f); q = io.read_xyz(f)\n"
+    "result = bool(np.allclose(q.centers, p.centers, rtol=0, atol=1e-12))",
+    "def stop(row, rec):\n    raise KeyboardInterrupt\n"
+    "try:\n    granpack.settle(granpack.pack(60, 'S', r_max=0.06, theta=0.2, seed=2), progress=stop)\n"
+    "    result = False\nexcept KeyboardInterrupt:\n    result = os.listdir(tmp) == []",
+]
+
+
+def test_new_paths_bad_arguments(box):
+    for expr, err in NEW_BAD:
+        judge(box, f"import os\n{NEW_SETUP}{expr}", "error", err)
+
+
+def test_new_paths_right_answers_and_interruptions(box):
+    for code in NEW_OK:
+        judge(box, f"import os\n{NEW_SETUP}{code}", "ok", timeout=180)
+
+
 # -- corrupt files --------------------------------------------------------------------------------
 SAVE = ("import os\np = granpack.pack(60, 'M', theta=0.4, seed=3)\n"
         "csv = str(p.save(os.path.join(tmp, 'p.csv'))); npz = str(p.save(os.path.join(tmp, 'p.npz')))\n")

@@ -381,3 +381,21 @@ def test_a_flank_that_cannot_be_measured_is_null_in_measure_json(tmp_path):
     assert "NaN" not in text and "Infinity" not in text
     rep = json.loads(text)["repose"]
     assert rep["right"] is None and "not measurable" in rep["right_note"] and rep["left"] > 0
+
+
+def test_a_full_disk_is_one_line_naming_the_file(tmp_path, capsys, monkeypatch):
+    """The operating system's error (here a full disk while a file is written) ends the command
+    in one line with its path and reason, exit status 1, and no temporary left behind."""
+    import errno
+
+    from granpack import packing
+
+    def full(fh, **arrays):
+        fh.write(b"PK")  # a start, then the disk is full
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(packing.np, "savez_compressed", full)
+    assert cli.main(["run", "--out", str(tmp_path / "o"), "--quiet"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "No space left on device" in err[0], err
+    assert not any(f.name.endswith(".tmp") for f in (tmp_path / "o").rglob("*"))

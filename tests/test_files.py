@@ -283,6 +283,39 @@ def test_failed_write_removes_its_temporary(tmp_path):
     assert [f.name for f in tmp_path.iterdir()] == ["x.json"] and target.is_dir()
 
 
+def test_write_errors_name_the_users_path_not_the_temporary(tmp_path, monkeypatch):
+    """A read-only folder, a full disk, a file where a folder should be: the error is the
+    operating system's, naming the path the user gave, and nothing is left behind."""
+    import errno
+
+    from granpack import _files, export
+
+    p = build()
+    (tmp_path / "a_file").write_text("x")
+    with pytest.raises(NotADirectoryError, match="a_file/p.npz"):
+        p.save(tmp_path / "a_file" / "p.npz")
+    real_open = os.open
+
+    def read_only(path, *args):
+        if str(path).endswith(".tmp"):
+            raise OSError(errno.EROFS, "Read-only file system", path)
+        return real_open(path, *args)
+
+    monkeypatch.setattr(_files.os, "open", read_only)
+    for write, name in [(p.save, "p.npz"), (p.save, "p.csv"), (lambda f: export.lammps(p, f), "p.data")]:
+        with pytest.raises(OSError, match="Read-only file system") as e:
+            write(tmp_path / name)
+        assert e.value.filename == str(tmp_path / name) and ".tmp" not in str(e.value)
+    monkeypatch.setattr(_files.os, "open", real_open)
+    with pytest.raises(OSError, match="No space left") as e:  # the disk fills during the write
+        with atomic(tmp_path / "big.json") as tmp:
+            with open(tmp, "w") as fh:
+                fh.write("half")
+            raise OSError(errno.ENOSPC, "No space left on device")
+    assert e.value.errno == errno.ENOSPC and e.value.filename == str(tmp_path / "big.json")
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["a_file"]
+
+
 @pytest.mark.parametrize("umask", [0o022, 0o002, 0o077])
 def test_files_get_the_users_umask(tmp_path, umask):
     code = textwrap.dedent(f"""

@@ -138,6 +138,13 @@ def test_real_scheduler_and_two_worker_processes(tmp_path):
     (dict(SPEC, speed=3), "unknown key 'speed'"),
     (dict(SPEC, axes={"pack.theta": ["steep"]}), "key 'pack.theta' must be a number"),
     ({"name": "x", "axes": {}}, "exactly one of 'scene'"),
+    # more tasks than a sweep runs, refused before any list of them is built (10^9 seeds ran
+    # out of memory)
+    (dict(SPEC, seeds=10**9), "'seeds' = 1000000000 asks for more than the 1000000 tasks"),
+    (dict(SPEC, axes={"pack.theta": {"start": 0, "stop": 1, "num": 10**8}}), "num = 100000000"),
+    (dict(SPEC, seeds=1000, axes={"pack.theta": [0.1, 0.2], "pack.cohesion":
+                                  {"start": 0, "stop": 1, "num": 1000}}),
+     "2 x 1000 x 1000 seeds = 2000000 tasks, more than the 1000000"),
 ])
 def test_bad_sweep_specs(data, match):
     with pytest.raises(ValueError, match=match):
@@ -203,6 +210,12 @@ def test_changed_base_scene_is_refused_not_resumed(local_client, tmp_path):
 def test_rows_of_an_unknown_sweep_are_refused(local_client, tmp_path):
     (tmp_path / "rows.jsonl").write_text(json.dumps({"task": "0123456789abcdef", "error": ""}) + "\n")
     with pytest.raises(ValueError, match="rows.jsonl holds 1 rows that no task of this sweep has"):
+        sweep.run(SPEC, local_client, out=tmp_path, progress=False)
+
+
+def test_a_rows_file_that_holds_no_rows_is_refused(local_client, tmp_path):
+    (tmp_path / "rows.jsonl").write_text("[1, 2]\n")
+    with pytest.raises(ValueError, match=r"rows.jsonl, line 1: not a row of a sweep \(a JSON list\)"):
         sweep.run(SPEC, local_client, out=tmp_path, progress=False)
 
 

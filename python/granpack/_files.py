@@ -59,7 +59,13 @@ class atomic:
     def __enter__(self) -> str:
         if self.path.is_dir():
             raise ValueError(f"path {str(self.path)!r} is a directory, not a file name")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except FileExistsError:  # a file where a folder of the path should be
+            raise NotADirectoryError(errno.ENOTDIR, "a file stands where a folder of this path "
+                                     "should be", str(self.path)) from None
+        except OSError as e:
+            raise self._named(e) from None
         _guard_sigterm(True)
         while True:
             tmp = str(self.path.parent / f".{self.path.name}.{secrets.token_hex(6)}.tmp")
@@ -67,6 +73,9 @@ class atomic:
                 fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
             except FileExistsError:
                 continue
+            except OSError as e:
+                _guard_sigterm(False)
+                raise self._named(e) from None
             break
         os.close(fd)
         with _live_lock:
@@ -74,10 +83,19 @@ class atomic:
         self.tmp = tmp
         return tmp
 
+    def _named(self, e: OSError) -> OSError:
+        """The same error, naming the user's path instead of the temporary (a read-only folder,
+        a full disk): what the user asked for, not a file they never heard of."""
+        if e.errno is None:
+            return e
+        return type(e)(e.errno, e.strerror, str(self.path))
+
     def __exit__(self, exc_type, exc, tb):
         try:
             if exc_type is None:
                 os.replace(self.tmp, self.path)
+        except OSError as e:
+            raise self._named(e) from None
         finally:
             try:
                 os.unlink(self.tmp)
@@ -86,6 +104,9 @@ class atomic:
             with _live_lock:
                 _live.discard(self.tmp)
             _guard_sigterm(False)
+        if exc_type is not None and issubclass(exc_type, OSError) and \
+                getattr(exc, "filename", None) in (None, self.tmp) and exc.errno is not None:
+            raise self._named(exc) from None
         return False
 
 

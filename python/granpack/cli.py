@@ -181,6 +181,9 @@ def main(argv=None) -> int:
     except (ValueError, ImportError) as e:
         print(f"granpack: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # a full disk, a read-only folder: the path and the system's reason
+        print(f"granpack: error: {e}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         from ._dask import quiet_logs
 

@@ -41,6 +41,9 @@ from .packing import _jsonable, atomic_path
 RESULT_COLUMNS = ("n", "height", "e", "porosity", "z", "z_without_rattlers", "rattler_fraction",
                   "anisotropy", "stop_floor", "stop_wall", "stop_perched", "stop_cradled",
                   "run_time_s")
+# Tasks a sweep runs at most: one row each is kept in memory and in rows.jsonl (a sweep of 10^9
+# seeds exhausted the memory while listing them).
+MAX_TASKS = 10**6
 
 
 @dataclass
@@ -169,6 +172,9 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
     if "name" in data and not isinstance(data["name"], str):
         raise ValueError(f"sweep {source}: key 'name' must be a string, got {data['name']!r}")
     seeds = data.get("seeds", 1)
+    if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds > MAX_TASKS:
+        raise ValueError(f"sweep {source}: key 'seeds' = {seeds} asks for more than the "
+                         f"{MAX_TASKS} tasks a sweep runs at most")
     if isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1:
         seeds = list(range(seeds))
     if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool)
@@ -187,13 +193,24 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
                              "'pack.<key>', 'measure.<key>', 'frame.<key>' or 'settle.<key>'; seeds go in 'seeds')")
         if isinstance(values, dict):
             try:
-                values = np.linspace(values["start"], values["stop"], int(values["num"])).tolist()
-            except (KeyError, TypeError, ValueError):
+                num = int(values["num"])
+                if num > MAX_TASKS:
+                    raise ValueError(f"sweep {source}: axis {path!r}: num = {num} asks for more "
+                                     f"than the {MAX_TASKS} tasks a sweep runs at most")
+                values = np.linspace(values["start"], values["stop"], num).tolist()
+            except (KeyError, TypeError, ValueError) as e:
+                if "tasks a sweep runs at most" in str(e):
+                    raise
                 raise ValueError(f"sweep {source}: axis {path!r}: a range needs start, stop and num, "
                                  f"got {values!r}") from None
         if not isinstance(values, list) or not values:
             raise ValueError(f"sweep {source}: axis {path!r} is empty or not a list: {values!r}")
         axes[path] = values
+    count = len(seeds) * math.prod(len(v) for v in axes.values())
+    if count > MAX_TASKS:
+        sizes = " x ".join([str(len(v)) for v in axes.values()] + [f"{len(seeds)} seeds"])
+        raise ValueError(f"sweep {source}: {sizes} = {count} tasks, more than the {MAX_TASKS} "
+                         "a sweep runs at most: split it into several sweeps")
     sweep = Sweep(name=data.get("name", Path(source).stem if source[:1] != "<" else "sweep"),
                   base=base, axes=axes, seeds=seeds, source=source)
     from .runner import check_stages
@@ -290,13 +307,18 @@ def _read_rows(path: Path) -> list:
     rows = []
     if path.is_file():
         with open(path) as fh:
-            for line in fh:
+            for k, line in enumerate(fh, 1):
                 line = line.strip()
                 if line:
                     try:
-                        rows.append(json.loads(line))
+                        row = json.loads(line)
                     except json.JSONDecodeError:  # a line cut by an interruption
-                        pass
+                        continue
+                    if not isinstance(row, dict):
+                        raise ValueError(f"{path}, line {k}: not a row of a sweep (a JSON "
+                                         f"{type(row).__name__}); remove the folder or choose "
+                                         "another --out")
+                    rows.append(row)
     return rows
 
 
