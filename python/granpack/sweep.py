@@ -192,17 +192,19 @@ def from_dict(data: dict, source: str = "<dict>", base_dir: Path | None = None) 
             raise ValueError(f"sweep {source}: axis {path!r} is not a scene parameter (use "
                              "'pack.<key>', 'measure.<key>', 'frame.<key>' or 'settle.<key>'; seeds go in 'seeds')")
         if isinstance(values, dict):
+            bad_range = ValueError(f"sweep {source}: axis {path!r}: a range needs start, stop and "
+                                   f"num, got {values!r}")
             try:
                 num = int(values["num"])
-                if num > MAX_TASKS:
-                    raise ValueError(f"sweep {source}: axis {path!r}: num = {num} asks for more "
-                                     f"than the {MAX_TASKS} tasks a sweep runs at most")
+            except (KeyError, TypeError, ValueError):
+                raise bad_range from None
+            if num > MAX_TASKS:  # before linspace builds it
+                raise ValueError(f"sweep {source}: axis {path!r}: num = {num} asks for more "
+                                 f"than the {MAX_TASKS} tasks a sweep runs at most")
+            try:
                 values = np.linspace(values["start"], values["stop"], num).tolist()
-            except (KeyError, TypeError, ValueError) as e:
-                if "tasks a sweep runs at most" in str(e):
-                    raise
-                raise ValueError(f"sweep {source}: axis {path!r}: a range needs start, stop and num, "
-                                 f"got {values!r}") from None
+            except (KeyError, TypeError, ValueError):
+                raise bad_range from None
         if not isinstance(values, list) or not values:
             raise ValueError(f"sweep {source}: axis {path!r} is empty or not a list: {values!r}")
         axes[path] = values
