@@ -103,6 +103,10 @@ class SettleRecord:
     ----------
     round, released, unbalanced, stable, time, steps : ndarray
         One entry per row of the record, as above.
+    exact : ndarray of bool
+        False where that row's ``unbalanced`` is an upper bound: settling checks with
+        ``check(exact=False)``, which on more than 5000 disks proved unstable may solve the
+        slack LP without crossover (the verdict stays exact).
     converged : bool
         Whether the returned packing is stable.
     stop_reason : str
@@ -117,6 +121,7 @@ class SettleRecord:
     stable: np.ndarray
     time: np.ndarray
     steps: np.ndarray
+    exact: np.ndarray
     converged: bool
     stop_reason: str
     rotation: str
@@ -133,7 +138,8 @@ class SettleRecord:
                 "unbalanced_before": float(self.unbalanced[0]),
                 "unbalanced_after": float(self.unbalanced[-1]),
                 "unbalanced": self.unbalanced.tolist(), "time_s": self.time.tolist(),
-                "steps": self.steps.tolist(), "steps_total": int(self.steps.sum())}
+                "steps": self.steps.tolist(), "steps_total": int(self.steps.sum()),
+                "unbalanced_exact": self.exact.tolist()}
 
     def __repr__(self) -> str:
         return (f"SettleRecord(rounds={self.rounds}, converged={self.converged}, "
@@ -293,14 +299,16 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         raise ValueError("packing has no disks: there is nothing to settle")
     t0 = time.perf_counter()
     try:
-        res = stability.check(packing, rotation=rotation, time_limit=time_limit)
+        # The rounds need the unstable disks and their imbalances, not the optimum: a bound
+        # will do (the slack LP by the interior point without crossover, above 5000 disks)
+        res = stability.check(packing, rotation=rotation, time_limit=time_limit, exact=False)
     except stability.StabilityError as e:
         e.packing, e.record = packing, None  # not even the first check finished
         raise
     if (packing.stop_code == EXTERNAL).any():  # made elsewhere: what rests on what, from forces
         packing = Packing(packing.centers, packing.radii, *_descent.rest_supports(packing, res),
                           packing.params, packing.draws)
-    rows = [(0, 0, res.unbalanced, res.stable, time.perf_counter() - t0, 0)]
+    rows = [(0, 0, res.unbalanced, res.stable, time.perf_counter() - t0, 0, res.exact)]
     current, reason = packing, "stable"
     before = np.full_like(packing.centers, np.nan)
     depth = np.zeros(packing.n, np.int64)
@@ -361,7 +369,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         try:
             if left <= 0:
                 raise stability.StabilityError("out of time")
-            res = stability.check(trial, rotation=rotation, time_limit=left, warm=res)
+            res = stability.check(trial, rotation=rotation, time_limit=left, warm=res, exact=False)
         except stability.StabilityError as e:
             if time.perf_counter() - t0 < time_limit:
                 e.packing, e.record = current, _record(rows, res, "error", rotation)
@@ -369,7 +377,8 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
             reason = "time_limit"  # the round's check was cut short: as last checked
             break
         current = trial
-        rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0, 0))
+        rows.append((k, order.size, res.unbalanced, res.stable, time.perf_counter() - t0, 0,
+                     res.exact))
         if progress is not None:
             progress(k, dict(zip(_ROW_KEYS, rows[-1])))
     if reason == "time_limit":
@@ -379,7 +388,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     elif not res.stable:
         def record(check, moved, taken):
             rows.append((rows[-1][0] + 1, moved, check.unbalanced, check.stable,
-                         time.perf_counter() - t0, taken))
+                         time.perf_counter() - t0, taken, check.exact))
             if progress is not None:
                 progress(rows[-1][0], dict(zip(_ROW_KEYS, rows[-1])))
 
@@ -401,7 +410,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     return current, record
 
 
-_ROW_KEYS = ("round", "released", "unbalanced", "stable", "time", "steps")
+_ROW_KEYS = ("round", "released", "unbalanced", "stable", "time", "steps", "exact")
 
 
 def _record(rows, res, reason, rotation):
@@ -409,5 +418,6 @@ def _record(rows, res, reason, rotation):
     return SettleRecord(round=np.array(cols[0]), released=np.array(cols[1]),
                         unbalanced=np.array(cols[2]), stable=np.array(cols[3]),
                         time=np.array(cols[4]), steps=np.array(cols[5]),
+                        exact=np.array(cols[6], bool),
                         converged=bool(res.stable), stop_reason=reason, rotation=rotation,
                         final=res)

@@ -112,6 +112,11 @@ class StabilityResult:
     total_weight : float
     timings : dict
         Seconds per phase.
+    exact : bool
+        False when ``unbalanced`` (and ``unstable``) come from the slack LP solved without a
+        vertex (``check(exact=False)``): then ``unbalanced`` is an upper bound, that of the
+        force network returned, which is consistent (one force per contact); the verdict is
+        exact.
     certificate : certificate.Verification or None
         For a stable verdict, the independent check of its forces.
     """
@@ -132,6 +137,9 @@ class StabilityResult:
     residual: float
     total_weight: float
     timings: dict = field(default_factory=dict)
+    # False when ``unbalanced`` is an upper bound (check(exact=False): the slack LP without a
+    # vertex); the verdict itself is exact either way.
+    exact: bool = True
     # For a stable verdict, the independent check of its forces (certificate.Verification).
     certificate: object = field(default=None, compare=False)
     # The slack LP's optimal basis, keyed by contact, for check(..., warm=this result); None
@@ -149,7 +157,7 @@ class StabilityResult:
         return {"stable": self.stable, "unbalanced": self.unbalanced,
                 "unstable": int(self.unstable.size), "contacts": int(self.N.size),
                 "rotation": self.rotation, "status": self.status, "residual": self.residual,
-                "timings": dict(self.timings)}
+                "exact": self.exact, "timings": dict(self.timings)}
 
 
 def _weights_and_loads(packing, loads):
@@ -607,6 +615,40 @@ def _verified(A, b, lower, upper, x):
     return x if np.abs(A @ x - b).max(initial=0.0) <= _FEAS_TOL else None
 
 
+def _slack_problem(As, lo, up, w):
+    """The L1 slack LP's columns [x, s+, s-], bounds and costs (each slack's force over the mean
+    weight, ``w`` per row: O(1) costs, so that HiGHS's absolute dual tolerance is a relative
+    one; with costs ~1/N the optimum was 5.8e-9 off at 10^3 disks)."""
+    import scipy.sparse as sp
+
+    rows = As.shape[0]
+    S = sp.hstack([As, sp.identity(rows, format="csc"), -sp.identity(rows, format="csc")],
+                  format="csc")
+    lo2 = np.concatenate([lo, np.zeros(2 * rows)])
+    up2 = np.concatenate([up, np.full(2 * rows, np.inf)])
+    return S, lo2, up2, np.concatenate([np.zeros(As.shape[1]), w, w])
+
+
+_RELAX_ABOVE = 5000  # disks: check(exact=False) may skip the vertex only above this
+
+
+def _slack_interior(A, b, lo, up, w, time_limit):
+    """The slack LP by the interior point without crossover (check(exact=False)): its forces,
+    clipped to their bounds, with the slack recomputed as what they leave unbalanced, so that
+    network and slack balance every equation exactly and its cost is an upper bound on the
+    optimum (within HiGHS's tolerance of it). On a nearly stable packing (settling's later
+    rounds) the crossover to a vertex is what costs: a 2*10^4-disk packing with 2 unstable
+    disks took 7.5 s without it, 154 s with it, the same optimum and the same 2 disks.
+    Returns (status, (x, s+, s-) or None), scaled like the LP."""
+    S, lo2, up2, cost = _slack_problem(A, lo, up, w)
+    status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, "ipm", crossover=False)
+    if y is None:
+        return status, None
+    x = np.clip(y[:A.shape[1]], lo, up)
+    r = b - A @ x
+    return status, (x, np.maximum(r, 0.0), np.maximum(-r, 0.0))
+
+
 METHODS = ("auto", "lp", "simplex", "ipm", "dual")
 _SPLIT_MAX_ITER = 3000  # Douglas-Rachford iterations at most ...
 _SPLIT_PATIENCE = 300   # ... stopping when the residual has not fallen tenfold over this many
@@ -722,7 +764,7 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
 
 def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
           method: str = "auto", feasibility_first: bool = True, warm_start: bool = True,
-          contacts=None, warm=None) -> StabilityResult:
+          contacts=None, warm=None, exact: bool = True) -> StabilityResult:
     """Is the packing statically stable (SPEC section 7.1)?
 
     theta, C and Gs come from the packing; the contacts are ``packing.contacts()`` (floor and
@@ -763,7 +805,17 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         without warm: the interior point is faster then); ignored when that result has no basis
         (it was stable). The answer means the same (the same optimum); the unstable set is the
         vertex the simplex reaches.
-
+    exact : bool, default True
+        False (what settling uses: it needs the unstable disks and their imbalances, not the
+        optimum): on more than 5000 disks proved unstable by the feasibility LP, where the
+        dual simplex would not solve the slack LP (rotation "locked", or a ``warm`` given), it
+        is solved by the interior point without crossover (20x faster on a nearly stable
+        2*10^4-disk packing); with a ``warm`` start that does not apply, that interior point
+        decides without the feasibility LP, and if it leaves no slack its forces must pass the
+        certificate, else the exact route decides. The verdict is exact either way;
+        ``unbalanced`` is then the slack of the consistent force network returned, an upper
+        bound on the optimum within HiGHS's tolerance of it, and ``result.exact`` is False.
+        No basis is kept for a later ``warm`` start.
     Returns
     -------
     StabilityResult
@@ -798,10 +850,13 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                          f"{type(packing).__name__}")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    asked = method
     method, fast = ("auto", False) if method == "lp" else (method, method == "auto")
     time_limit = _validate.real("time_limit", time_limit, lo=0, lo_open=True)
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to check")
+    if not isinstance(exact, (bool, np.bool_)):
+        raise ValueError(f"exact must be True or False, got {exact!r}")
     if warm is not None and not isinstance(warm, StabilityResult):
         raise ValueError(f"warm must be a StabilityResult or None, got {type(warm).__name__}")
     if warm is not None and (warm.rotation != rotation or warm.slack.size != packing.n):
@@ -845,7 +900,14 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                                       weight, total, timings, t0)
         if proved is not None:
             return proved
-    if feasibility_first and start is None:
+    # exact=False with a warm start that does not apply (settling's later rounds, nearly
+    # stable): the interior point's slack LP decides alone (the feasibility LP first cost as
+    # much again: 5.5 s + 6.5 s a round at 2*10^4 disks)
+    # Up to _RELAX_ABOVE disks the exact route costs little and its vertex lets the next round
+    # start warm (an interior point leaves no basis), so exact=False changes nothing there.
+    exact = exact or n <= _RELAX_ABOVE
+    interior_only = not exact and warm is not None and start is None
+    if feasibility_first and start is None and not interior_only:
         zero = np.zeros(A.shape[1])
         status = None
         if method in ("auto", "dual"):
@@ -869,16 +931,30 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         # feasible and bounded, decides instead.
     slack = signed = np.zeros(dof * n)
     basis = None
+    # exact=False on a packing proved unstable: no vertex is needed, only the unstable disks,
+    # their imbalances and a bound (check's docstring)
+    relaxed = not exact and start is None and (
+        interior_only or (feasibility_first and status == "Infeasible"))
+    dual = method == "dual" or (method == "auto" and _AUTO_DUAL[rotation] and warm is None)
+    if relaxed and not dual:  # (else the dual simplex below: a vertex, and as fast)
+        t2 = time.perf_counter()
+        status, parts = _slack_interior(As, b, lo_s, up_s, row_w / wbar, time_limit)
+        timings["slack_interior"] = time.perf_counter() - t2
+        if status == "Time limit reached":
+            raise StabilityError(f"HiGHS could not solve the slack LP: {status_text(status)} "
+                                 f"(time_limit={time_limit} s); the packing is not known to "
+                                 "be stable")
+        if parts is not None:
+            x, sp_, sm_ = parts
+            sp_, sm_ = sp_ * row_w, sm_ * row_w
+            slack, signed = sp_ + sm_, sp_ - sm_
+        relaxed = parts is not None  # else (HiGHS undecided) the exact route below decides
+    else:
+        relaxed = False
     if x is None:
         t2 = time.perf_counter()
         rows = A.shape[0]
-        S = sp.hstack([As, sp.identity(rows, format="csc"), -sp.identity(rows, format="csc")],
-                      format="csc")
-        lo2 = np.concatenate([lo_s, np.zeros(2 * rows)])
-        up2 = np.concatenate([up_s, np.full(2 * rows, np.inf)])
-        # Each slack costs its force over the mean weight (O(1) costs, so that HiGHS's absolute
-        # dual tolerance is relative: with costs ~1/N the optimum was 5.8e-9 off at 10^3 disks)
-        cost = np.concatenate([np.zeros(A.shape[1]), row_w / wbar, row_w / wbar])
+        S, lo2, up2, cost = _slack_problem(As, lo_s, up_s, row_w / wbar)
         # "auto": interior point with crossover (a vertex) for the slack LP, the fastest measured
         cold_method = "ipm" if method in ("auto", "dual") else method
         slack_method = "simplex" if start is not None else cold_method
@@ -946,7 +1022,14 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     stable = unstable.size == 0
     cert = None
     if stable:
-        N, T, cert = _certified(packing, c, f, rotation, N, T, weight)
+        try:
+            N, T, cert = _certified(packing, c, f, rotation, N, T, weight)
+        except StabilityError:
+            if not relaxed:
+                raise
+            # the interior point's forces do not prove it: the exact route decides
+            return check(packing, rotation=rotation, loads=loads, time_limit=time_limit,
+                         method=asked, contacts=c, warm=warm, exact=True)
     margin = N * mu + packing.cohesion - np.abs(T)
     timings["total"] = time.perf_counter() - t0
     return StabilityResult(stable=bool(stable), unbalanced=unbalanced, unstable=unstable,
@@ -954,4 +1037,5 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                            N=N, T=T, margin=margin,
                            rotation=rotation, status="feasible" if stable else "infeasible",
                            residual=float(np.abs(resid).sum() / total), total_weight=total,
-                           timings=timings, certificate=cert, _basis=basis)
+                           timings=timings, exact=stable or not relaxed, certificate=cert,
+                           _basis=basis)
