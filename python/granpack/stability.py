@@ -816,6 +816,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         ``unbalanced`` is then the slack of the consistent force network returned, an upper
         bound on the optimum within HiGHS's tolerance of it, and ``result.exact`` is False.
         No basis is kept for a later ``warm`` start.
+
     Returns
     -------
     StabilityResult
@@ -900,12 +901,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                                       weight, total, timings, t0)
         if proved is not None:
             return proved
-    # exact=False with a warm start that does not apply (settling's later rounds, nearly
-    # stable): the interior point's slack LP decides alone (the feasibility LP first cost as
-    # much again: 5.5 s + 6.5 s a round at 2*10^4 disks)
     # Up to _RELAX_ABOVE disks the exact route costs little and its vertex lets the next round
     # start warm (an interior point leaves no basis), so exact=False changes nothing there.
     exact = exact or n <= _RELAX_ABOVE
+    # exact=False with a warm start that does not apply (settling's later rounds, nearly
+    # stable): the interior point's slack LP decides alone (the feasibility LP first cost as
+    # much again: 5.5 s + 6.5 s a round at 2*10^4 disks)
     interior_only = not exact and warm is not None and start is None
     if feasibility_first and start is None and not interior_only:
         zero = np.zeros(A.shape[1])
