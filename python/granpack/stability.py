@@ -936,8 +936,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     # their imbalances and a bound (check's docstring)
     relaxed = not exact and start is None and (
         interior_only or (feasibility_first and status == "Infeasible"))
-    dual = method == "dual" or (method == "auto" and _AUTO_DUAL[rotation] and warm is None)
-    if relaxed and not dual:  # (else the dual simplex below: a vertex, and as fast)
+    # The slack LP through its dual by default only for a standalone check whose feasibility
+    # LP failed: on nearly stable packings (settling's rounds) it is slower, on stable ones
+    # far slower.
+    by_dual = method == "dual" or (
+        method == "auto" and _AUTO_DUAL[rotation] and warm is None and feasibility_first)
+    if relaxed and not by_dual:  # (else the dual simplex below: a vertex, and as fast)
         t2 = time.perf_counter()
         status, parts = _slack_interior(As, b, lo_s, up_s, row_w / wbar, time_limit)
         timings["slack_interior"] = time.perf_counter() - t2
@@ -964,10 +968,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
         out, y, status = {}, None, None
-        # The dual route by default only for a standalone check whose feasibility LP failed:
-        # on nearly stable packings (settling's rounds) it is slower, on stable ones far slower.
-        auto_dual = method == "auto" and _AUTO_DUAL[rotation] and warm is None and feasibility_first
-        if start is None and (method == "dual" or auto_dual):
+        if start is None and by_dual:
             dual_out = {}
             status, parts = _slack_by_dual(As, b, up_s, row_w / wbar, time_limit, dual_out)
             timings["slack_dual"] = time.perf_counter() - t2
