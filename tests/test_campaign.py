@@ -248,7 +248,7 @@ NEW_BAD = [
     ("granpack.Packing.from_arrays([[0.5, math.nan]], [0.1], width=1.0)", r"centers\[0\] must be finite"),
     ("granpack.Packing.from_arrays([[0.5, 0.1]], [-0.1], width=1.0)", r"radii\[0\] must be positive"),
     ("granpack.Packing.from_arrays([[1.5, 0.1]], [0.1], width=1.0)", "overlaps the right wall"),
-    ("granpack.Packing.from_arrays([[0.5, 0.1]], [0.1], width=1.0, max_overlap=-1)", "max_overlap must be >= 0"),
+    ("granpack.Packing.from_arrays([[0.5, 0.1]], [0.1], width=1.0, contact_tol=-1)", "contact_tol must be >= 0"),
     ("io.read_lammps_data(os.path.join(tmp, 'missing.data'))", "is not a file"),
     ("open(os.path.join(tmp, 'e.data'), 'w').close(); io.read_lammps_data(os.path.join(tmp, 'e.data'))",
      "e.data: no 'atoms' count"),

@@ -249,7 +249,7 @@ def test_export_refuses_what_it_cannot_write_faithfully(packings, tmp_path):
     with pytest.raises(ValueError, match=r"export: packing: disk \d+ overlaps"):
         export.text(granpack.Packing(c, p.radii, p.stop_code, p.supports, p.params), tmp_path / "o.txt")
     assert not list(tmp_path.iterdir())  # nothing half-written
-    soft = granpack.Packing.from_arrays(c, p.radii, width=p.width, max_overlap=0.5)
+    soft = granpack.Packing.from_arrays(c, p.radii, width=p.width, contact_tol=0.5)
     assert export.text(soft, tmp_path / "soft.txt").exists()  # it was read allowing overlaps
     tiny = granpack.Packing.from_arrays(p.centers * 1e-10, p.radii * 1e-10, width=1e-10, gs=1e300)
     with pytest.raises(ValueError, match="overflows a double"):

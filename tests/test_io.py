@@ -79,17 +79,20 @@ def test_from_arrays_options():
     c[1, 0] -= 1e-6  # a soft-contact overlap of 1e-5 of the radii
     with pytest.raises(ValueError, match="allowed: 1e-09"):
         granpack.Packing.from_arrays(c, r, width=w)
-    p = granpack.Packing.from_arrays(c, r, width=w, max_overlap=1e-4)
-    with pytest.raises(ValueError, match="overlap"):
-        stability.check(p)  # the check still needs touching, not overlapping, disks
-    for kw, m in [(dict(periodic=True), "periodic must be False"), (dict(max_overlap=-1), "max_overlap"),
-                  (dict(max_overlap=math.nan), "max_overlap"), (dict(width=-1.0), "width"),
+    p = granpack.Packing.from_arrays(c, r, width=w, contact_tol=1e-4)
+    assert p.contact_tol == 1e-4 and stability.check(p).stable  # checked at the packing's tolerance
+    with pytest.raises(ValueError, match=r"check: packing: disk 0 overlaps disk 1 .*allowed: 1e-09"):
+        stability.check(p, contact_tol=1e-9)
+    with pytest.raises(ValueError, match="settle needs disks that do not overlap"):
+        granpack.settle(p)
+    for kw, m in [(dict(periodic=True), "periodic must be False"), (dict(contact_tol=-1), "contact_tol"),
+                  (dict(contact_tol=math.nan), "contact_tol"), (dict(width=-1.0), "width"),
                   (dict(theta=2.0), "theta"), (dict(source=3), "source"), (dict(walls="yes"), "walls")]:
         with pytest.raises(ValueError, match=m):
-            granpack.Packing.from_arrays(c, r, **{"width": w, "max_overlap": 1e-4, **kw})
+            granpack.Packing.from_arrays(c, r, **{"width": w, "contact_tol": 1e-4, **kw})
     with pytest.raises(ValueError, match=r"centers has 2 rows but radii has 3"):
         granpack.Packing.from_arrays(c[:2], r[:3], width=w)
-    q = granpack.Packing.from_arrays(c + [5.0, 0.0], r, width=w, walls=False, max_overlap=1e-4)
+    q = granpack.Packing.from_arrays(c + [5.0, 0.0], r, width=w, walls=False, contact_tol=1e-4)
     assert not q.walls and q.n == len(r)  # an open floor: any abscissa
 
 
@@ -293,7 +296,7 @@ def test_text_files(tmp_path):
     path.write_text("# x y r\n0.1 0.1 0.1\n\n0.3 0.1 0.1  # a comment\n0.2 0.2732050807568877 0.1\n")
     p = io.read_text(path, width=1.0)
     assert p.n == 3 and p.width == 1.0
-    q = io.read_text(path, width=1.0, floor=-0.5, max_overlap=0.5)
+    q = io.read_text(path, width=1.0, floor=-0.5, contact_tol=0.5)
     np.testing.assert_array_equal(q.centers[:, 1], p.centers[:, 1] + 0.5)
     for text, match in [("0.1 0.1\n", "line 1: a disk row has 2 values"),
                         ("0.1 0.1 0.1\n0.3 0.1 0.0 0.1 9\n", "line 2: a disk row has 5 values"),

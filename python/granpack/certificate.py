@@ -88,7 +88,8 @@ def _largest_overlap(centers: np.ndarray, radii: np.ndarray, width: float, walls
     return max(worst, 0.0)
 
 
-def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLERANCE) -> Verification:
+def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLERANCE,
+           contact_tol=None) -> Verification:
     """Do the forces N, T on the pairs (i, j) prove the packing stable under ``loads``?
 
     Checked from the centres and radii alone: every pair carrying a force touches, no two
@@ -107,6 +108,9 @@ def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLER
     loads : (n, 3) array_like, optional
         Fx, Fy, M per disk; None: self-weight.
     tol : float, default TOLERANCE
+    contact_tol : float, optional
+        Gaps of loaded pairs and overlaps are checked to ``max(tol, contact_tol)`` of the radii;
+        default the packing's own (``Packing.contact_tol``: 1e-9 unless read with a larger one).
 
     Returns
     -------
@@ -149,6 +153,9 @@ def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLER
         if f.shape != (n, 3):
             raise ValueError(f"loads must be an ({n}, 3) array, got shape {f.shape}")
     scale = _scale(f, r, rotation)
+    if contact_tol is None:
+        contact_tol = getattr(packing, "contact_tol", TOLERANCE)
+    gtol = max(tol, float(contact_tol))
     if not (np.all(np.isfinite(N)) and np.all(np.isfinite(T))):
         return Verification(False, np.inf, np.inf, np.inf, np.inf, np.inf, "a force is not finite")
 
@@ -191,9 +198,9 @@ def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLER
     overlap = _largest_overlap(c, r, packing.width, packing.walls)
 
     reason = ""
-    if overlap > tol:
+    if overlap > gtol:
         reason = f"disks overlap by {overlap:.3g} of their radii"
-    elif gap_worst > tol:
+    elif gap_worst > gtol:
         reason = f"a pair that carries a force does not touch (gap {gap_worst:.3g} of the radii)"
     elif tension > tol:
         reason = f"a contact is in tension ({tension:.3g} of its disk's load)"

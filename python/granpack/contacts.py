@@ -77,14 +77,16 @@ def find(packing, rel_tol: float | None = None) -> Contacts:
 
     Contacts have a gap of at most ``rel_tol * (r_i + r_j)`` between disks (``rel_tol * r_i``
     to floor and walls), plus the rounding allowance of the scene (see the docs, "Numerical
-    limits"). The default ``rel_tol`` is the engine's own, so every support a disk recorded at
-    deposition is among the contacts.
+    limits"). The default ``rel_tol`` is the packing's ``contact_tol``: the engine's own (so
+    every support a disk recorded at deposition is among the contacts), or the one a packing
+    from elsewhere was read with. Overlaps of any depth are contacts here; the frame and the
+    stability check refuse those deeper than their ``contact_tol``.
 
     Parameters
     ----------
     packing : Packing
     rel_tol : float, optional
-        Default ``REL_TOL``.
+        Default ``packing.contact_tol`` (``REL_TOL`` for a packing from the engine).
 
     Returns
     -------
@@ -103,13 +105,23 @@ def find(packing, rel_tol: float | None = None) -> Contacts:
     >>> contacts.find(p)
     Contacts(5: 3 disk, 2 floor)
     """
-    rel_tol = REL_TOL if rel_tol is None else _validate.real("rel_tol", rel_tol, lo=0, hi=1)
+    if rel_tol is None:
+        rel_tol = getattr(packing, "contact_tol", REL_TOL)
+    else:
+        rel_tol = _validate.real("rel_tol", rel_tol, lo=0, hi=1)
     i, j, nx, ny, gap = _core.find_contacts(packing.centers, packing.radii, packing.width,
                                             packing.walls, rel_tol)
     return Contacts(i, j, np.column_stack([nx, ny]), gap)
 
 
 _PARTNER = {_core.FLOOR: "the floor", _core.LEFT_WALL: "the left wall", _core.RIGHT_WALL: "the right wall"}
+
+
+def tolerance(packing, value) -> float:
+    """A stage's ``contact_tol`` argument: None gives the packing's own; else checked."""
+    if value is None:
+        return float(getattr(packing, "contact_tol", REL_TOL))
+    return _validate.real("contact_tol", value, lo=0, hi=1)
 
 
 def refuse_overlaps(packing, contacts: Contacts, tol: float, who: str) -> None:

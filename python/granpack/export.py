@@ -37,14 +37,13 @@ FORMATS = {"lammps": ".data", "vtk": ".vtu", "xyz": ".xyz", "yade": ".txt"}
 
 def _check_packing(p) -> Packing:
     """A Packing whose disks do not overlap beyond what it allows (1e-9 of the radii, or the
-    ``max_overlap`` it was read with): two disks at one point are never written."""
+    ``contact_tol`` it was read with): two disks at one point are never written."""
     if not isinstance(p, Packing):
         raise ValueError(f"packing must be a granpack.Packing, got {type(p).__name__}")
     if p.n:
         from .contacts import find, refuse_overlaps
 
-        allowed = float(p.params.get("max_overlap", 1e-9))
-        refuse_overlaps(p, find(p, max(allowed, 1e-9)), allowed, "export: packing")
+        refuse_overlaps(p, find(p), p.contact_tol, "export: packing")
     return p
 
 

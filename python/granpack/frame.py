@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core, _validate
+from .contacts import REL_TOL, refuse_overlaps, tolerance
 from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, fig12,  # noqa: F401
                     nodal)
 
@@ -195,7 +196,14 @@ def _check_packing(packing):
                          f"finite)")
 
 
-def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
+def _frame_contacts(packing, contact_tol):
+    tol = tolerance(packing, contact_tol)
+    c = packing.contacts(tol)
+    refuse_overlaps(packing, c, tol, "frame: packing")
+    return c
+
+
+def members(packing, *, G, nu, P, contact_tol=None, contacts=None):
     """Member properties of every contact, before any analysis.
 
     Parameters
@@ -208,15 +216,17 @@ def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
     P : float or (M,) array_like
         The assumed contact force of the Hertz-Mindlin stiffness (the paper's one P for all
         contacts), or one per contact in the order of ``packing.contacts()``; > 0.
-    rel_tol : float, default 1e-9
-        The contact gap tolerance.
+    contact_tol : float, optional
+        As for ``analyze``.
     contacts : Contacts, optional
-        ``packing.contacts(rel_tol)`` when not given.
+        ``packing.contacts(contact_tol)`` when not given (then overlaps deeper than it are
+        refused).
 
     Returns
     -------
     dict of ndarray
-        Per contact: ``i``, ``j``, ``kind``, ``length`` (r_i + r_j, or r_i to a support),
+        Per contact: ``i``, ``j``, ``kind``, ``length`` (r_i + r_j, or r_i to a support; centre
+        to centre, or to the contact point, where the gap exceeds 1e-9 of it),
         ``R_eff`` (R*), ``a`` (contact radius), ``K``, ``L_t``, ``E``, ``A``, ``I``.
 
     Raises
@@ -234,16 +244,21 @@ def members(packing, *, G, nu, P, rel_tol=1e-9, contacts=None):
     >>> bool((props["K"] > 0).all())
     True
     """
-    if contacts is None:
+    c = contacts
+    if c is None:
         _check_packing(packing)
-    c = packing.contacts(rel_tol) if contacts is None else contacts
+        c = _frame_contacts(packing, contact_tol)
     G, nu, P = _check(G, nu, P, "fixed", "frame", "nd", len(c))
     r = packing.radii
     disk = c.j >= 0
     ri, rj = r[c.i], r[np.where(disk, c.j, 0)]
     with np.errstate(all="ignore"):  # every step is checked below, naming what left the range
         r_eff = np.where(disk, ri * (rj / (ri + rj)), ri)  # R* = r against a wall or the floor
+        # SPEC 5: r_i + r_j (r_i to a support) for disks that touch; a soft packing read with a
+        # larger contact_tol has its members from centre to centre (to the support's contact
+        # point): shorter by the overlap, longer by the gap, so the frame keeps its geometry
         length = np.where(disk, ri + rj, ri)
+        length = np.where(np.abs(c.gap) > REL_TOL * length, length + c.gap, length)
         pr = P * r_eff  # constants applied last, so only a real overflow of a product fails
         x = 0.75 * (1 - nu) * pr / G
         a = np.cbrt(x)
@@ -280,7 +295,7 @@ def _in_range(name, v, c, G, nu, P):
 
 
 def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="auto",
-            scaling=False, refine=1, rel_tol=1e-9) -> FrameResult:
+            scaling=False, refine=1, contact_tol=None) -> FrameResult:
     """Analyse the packing's contact network as a beam frame under one load case.
 
     See the module docstring for the member properties and sign conventions.
@@ -321,8 +336,9 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
         Steps of iterative refinement with long-double residuals, 0 to 10 (one by default:
         measured, it lowers the backward error up to tenfold on the stiff cases; a second step
         adds nothing).
-    rel_tol : float, default 1e-9
-        The contact gap tolerance.
+    contact_tol : float, optional
+        The contact tolerance (see ``granpack.contacts.find``): gaps within it are contacts,
+        deeper overlaps are refused. Default: the packing's own (``Packing.contact_tol``).
 
     Returns
     -------
@@ -359,11 +375,11 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     """
     return analyze_cases(packing, {"case": loads}, G=G, nu=nu, P=P, supports=supports,
                          model=model, ordering=ordering, scaling=scaling, refine=refine,
-                         rel_tol=rel_tol)["case"]
+                         contact_tol=contact_tol)["case"]
 
 
 def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="frame",
-                  ordering="auto", scaling=False, refine=1, rel_tol=1e-9) -> dict:
+                  ordering="auto", scaling=False, refine=1, contact_tol=None) -> dict:
     """Several load cases on one factorisation.
 
     Parameters
@@ -402,8 +418,9 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
         Steps of iterative refinement with long-double residuals, 0 to 10 (one by default:
         measured, it lowers the backward error up to tenfold on the stiff cases; a second step
         adds nothing).
-    rel_tol : float, default 1e-9
-        The contact gap tolerance.
+    contact_tol : float, optional
+        The contact tolerance (see ``granpack.contacts.find``): gaps within it are contacts,
+        deeper overlaps are refused. Default: the packing's own (``Packing.contact_tol``).
 
     Returns
     -------
@@ -450,10 +467,10 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
                          f"{2 * 8 * len(cases) * packing.n * 3 / 2**30:.3g} GiB at once (at most "
                          f"{MAX_CASE_ENTRIES} values); analyse them in batches")
     t0 = time.perf_counter()
-    contacts = packing.contacts(rel_tol)
+    contacts = _frame_contacts(packing, contact_tol)
     t_contacts = time.perf_counter() - t0
     G, nu, P = _check(G, nu, P, supports, model, ordering, len(contacts))
-    mem = members(packing, G=G, nu=nu, P=P, rel_tol=rel_tol, contacts=contacts)
+    mem = members(packing, G=G, nu=nu, P=P, contacts=contacts)
     f_all = {name: nodal(packing, loads) for name, loads in cases.items()}
     truss = model == "truss"
     i, j, n = mem["i"], mem["j"], mem["normal"]
@@ -611,7 +628,7 @@ def equilibrium_error(packing, res: FrameResult) -> float:
     d = res.reactions.shape[1]
     sup_i = res.i[res.support_member]
     point = (packing.centers[sup_i] - origin
-             + packing.radii[sup_i, None] * _support_normal(res.j[res.support_member]))
+             + res.length[res.support_member, None] * _support_normal(res.j[res.support_member]))
     R = res.reactions
     big = max(float(np.abs(f).max(initial=0.0)), float(np.abs(R).max(initial=0.0)))
     if not math.isfinite(big):

@@ -10,7 +10,7 @@
 The box comes from the file where it has one (LAMMPS box bounds, the XYZ ``Lattice`` and
 ``Origin``): x is measured from xlo (the left wall), y from ylo (the floor) unless ``floor=``
 gives the floor's height; ``width=`` overrides the box's. Each reader passes ``walls``,
-``theta``, ``cohesion``, ``gs`` and ``max_overlap`` on to ``Packing.from_arrays``; the disks
+``theta``, ``cohesion``, ``gs`` and ``contact_tol`` on to ``Packing.from_arrays``; the disks
 come in the file's order (LAMMPS: sorted by atom id). A damaged file is a ValueError naming the
 file and the line: a wrong count, a missing or non-numeric value, a non-integer id, NaN, a disk
 off the plane z = 0.
@@ -209,7 +209,7 @@ def lammps_data_arrays(path) -> dict:
 
 
 def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, cohesion=0.0,
-                     gs=1.0, max_overlap=1e-9) -> Packing:
+                     gs=1.0, contact_tol=1e-9) -> Packing:
     """A Packing from a LAMMPS data file (``atom_style sphere``).
 
     x is measured from xlo, y from ylo (or ``floor``), the width is xhi - xlo (or ``width``);
@@ -225,7 +225,7 @@ def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, coh
     walls : bool, default True
     theta, cohesion, gs : float
         The scene, as for ``granpack.deposit``.
-    max_overlap : float, default 1e-9
+    contact_tol : float, default 1e-9
         Passed to ``Packing.from_arrays``: a soft-contact DEM packing needs a larger one.
 
     Returns
@@ -257,7 +257,7 @@ def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, coh
     _planar(path, [(ln, None) for ln in d["rows"]], pos[:, 2], None,
             max(1.0, float(np.abs(pos[:, :2]).max(initial=0.0))))
     return _packing(path, pos[:, 0], pos[:, 1], d["diameter"] / 2, box["xlo"], box["xhi"],
-                    box["ylo"], width, floor, walls, theta, cohesion, gs, max_overlap,
+                    box["ylo"], width, floor, walls, theta, cohesion, gs, contact_tol,
                     "lammps data")
 
 
@@ -342,7 +342,7 @@ def lammps_dump_frames(path) -> list[dict]:
 
 
 def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, walls=True,
-                     theta=0.0, cohesion=0.0, gs=1.0, max_overlap=1e-9) -> Packing:
+                     theta=0.0, cohesion=0.0, gs=1.0, contact_tol=1e-9) -> Packing:
     """A Packing from one frame of a LAMMPS text dump.
 
     The dump is ``dump custom ... id x y radius``; ``diameter`` for radius, scaled ``xs ys``
@@ -363,7 +363,7 @@ def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, wa
     walls : bool, default True
     theta, cohesion, gs : float
         The scene, as for ``granpack.deposit``.
-    max_overlap : float, default 1e-9
+    contact_tol : float, default 1e-9
         Passed to ``Packing.from_arrays``: a soft-contact DEM packing needs a larger one.
 
     Returns
@@ -414,7 +414,7 @@ def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, wa
     if "z" in cols:
         _planar(path, rows, cols["z"][order], order, max(1.0, float(np.abs(xy[0]).max(initial=0))))
     return _packing(path, xy[0][order], xy[1][order], r[order], box["xlo"], box["xhi"],
-                    box["ylo"], width, floor, walls, theta, cohesion, gs, max_overlap,
+                    box["ylo"], width, floor, walls, theta, cohesion, gs, contact_tol,
                     "lammps dump")
 
 
@@ -494,7 +494,7 @@ def xyz_frames(path) -> list[dict]:
 
 
 def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, cohesion=0.0,
-             gs=1.0, max_overlap=1e-9) -> Packing:
+             gs=1.0, contact_tol=1e-9) -> Packing:
     """A Packing from one frame of an extended XYZ file with ``pos`` and a ``radius`` column.
 
     x, y are measured from the ``Origin``; the width is the first ``Lattice`` vector's length
@@ -512,7 +512,7 @@ def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, c
     walls : bool, default True
     theta, cohesion, gs : float
         The scene, as for ``granpack.deposit``.
-    max_overlap : float, default 1e-9
+    contact_tol : float, default 1e-9
         Passed to ``Packing.from_arrays``: a soft-contact DEM packing needs a larger one.
 
     Returns
@@ -558,7 +558,7 @@ def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, c
     xlo, ylo = float(f["origin"][0]), float(f["origin"][1])
     xhi = xlo + (float(np.linalg.norm(f["lattice"][0])) if f["lattice"] is not None else 0.0)
     return _packing(path, pos[:, 0], pos[:, 1], radius, xlo, xhi, ylo, width, floor, walls,
-                    theta, cohesion, gs, max_overlap, "xyz")
+                    theta, cohesion, gs, contact_tol, "xyz")
 
 
 # -- plain text -----------------------------------------------------------------------------------
@@ -589,7 +589,7 @@ def _text(path):
 
 
 def read_text(path, *, width, floor=0.0, walls=True, theta=0.0, cohesion=0.0, gs=1.0,
-              max_overlap=1e-9) -> Packing:
+              contact_tol=1e-9) -> Packing:
     """A Packing from ``x y r`` or ``x y z r`` lines (YADE's ``ymport.text``, LIGGGHTS,
     MercuryDPM).
 
@@ -604,7 +604,7 @@ def read_text(path, *, width, floor=0.0, walls=True, theta=0.0, cohesion=0.0, gs
     walls : bool, default True
     theta, cohesion, gs : float
         The scene, as for ``granpack.deposit``.
-    max_overlap : float, default 1e-9
+    contact_tol : float, default 1e-9
         Passed to ``Packing.from_arrays``.
 
     Returns
@@ -637,11 +637,11 @@ def read_text(path, *, width, floor=0.0, walls=True, theta=0.0, cohesion=0.0, gs
     if bad.size:
         raise _fail(path, rows[bad[0]][0], f"the radius must be > 0, got {float(a[bad[0], -1])!r}")
     return _packing(path, a[:, 0], a[:, 1], a[:, -1], 0.0, None, 0.0, width, floor, walls,
-                    theta, cohesion, gs, max_overlap, "text")
+                    theta, cohesion, gs, contact_tol, "text")
 
 
 def _packing(path, x, y, r, xlo, xhi, ylo, width, floor, walls, theta, cohesion, gs,
-             max_overlap, fmt) -> Packing:
+             contact_tol, fmt) -> Packing:
     if width is None:
         width = xhi - xlo
     y0 = ylo if floor is None else floor
@@ -652,7 +652,7 @@ def _packing(path, x, y, r, xlo, xhi, ylo, width, floor, walls, theta, cohesion,
     centers = np.column_stack([np.asarray(x, float) - xlo, np.asarray(y, float) - y0])
     try:
         return Packing.from_arrays(centers, np.asarray(r, float), width=width, walls=walls,
-                                   theta=theta, cohesion=cohesion, gs=gs, max_overlap=max_overlap,
+                                   theta=theta, cohesion=cohesion, gs=gs, contact_tol=contact_tol,
                                    source=f"{fmt}: {path}")
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None

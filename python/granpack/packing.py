@@ -89,7 +89,7 @@ class Packing:
 
     @classmethod
     def from_arrays(cls, centers, radii, *, width, walls=True, periodic=False, theta=0.0,
-                    cohesion=0.0, gs=1.0, max_overlap=1e-9, source=None) -> "Packing":
+                    cohesion=0.0, gs=1.0, contact_tol=1e-9, source=None) -> "Packing":
         """A packing from coordinates alone: a DEM run, an image, a lattice.
 
         Every disk's stop reason is "external" and its supports are unknown (NO_SUPPORT):
@@ -107,11 +107,13 @@ class Packing:
             ``periodic=True`` is not supported yet.
         theta, cohesion, gs : float
             The scene, as for ``deposit``.
-        max_overlap : float, default 1e-9
-            The largest overlap accepted, as a fraction of the radii. A soft-contact DEM
-            packing overlaps by about its contacts' deformation (often 1e-4 to 1e-2 of r):
-            raise ``max_overlap`` to read it; ``stability.check`` still needs overlaps below
-            1e-9.
+        contact_tol : float, default 1e-9
+            The contact tolerance, as a fraction of r_i + r_j (of r_i against the floor or a
+            wall): a pair whose gap lies within +-contact_tol (r_i + r_j) touches, and deeper
+            overlaps are refused. A soft-contact DEM packing overlaps by about its contacts'
+            deformation (LAMMPS settles leave up to ~1e-2 r): raise ``contact_tol`` to read it.
+            The packing keeps it (``Packing.contact_tol``) and its contacts, measurements, the
+            frame and ``stability.check`` use it by default; ``settle`` needs 1e-9 or less.
         source : str, optional
             Kept in ``params["source"]``.
 
@@ -123,7 +125,7 @@ class Packing:
         ------
         ValueError
             NaN or infinite centres, radii that are not positive, and a disk that overlaps
-            another disk, the floor or a wall by more than ``max_overlap`` of the radii (which
+            another disk, the floor or a wall by more than ``contact_tol`` of the radii (which
             also catches disks outside the box and disks with the same centre).
 
         Examples
@@ -138,19 +140,19 @@ class Packing:
         if periodic is not False:
             raise ValueError(f"periodic must be False (periodic boxes are not supported yet), "
                              f"got {periodic!r}")
-        max_overlap = _validate.real("max_overlap", max_overlap, lo=0, hi=1)
+        contact_tol = _validate.real("contact_tol", contact_tol, lo=0, hi=1)
         if source is not None and not isinstance(source, str):
             raise ValueError(f"source must be a string or None, got {type(source).__name__}")
         r = _array("radii", radii, np.float64, 1)
         c = _array("centers", centers, np.float64, 2, r.size)
         params = {"width": width, "walls": walls, "theta": theta, "cohesion": cohesion, "gs": gs,
-                  "n": int(r.size), "source": source or "external", "max_overlap": max_overlap}
+                  "n": int(r.size), "source": source or "external", "contact_tol": contact_tol}
         scene = check_scene(width, theta, cohesion, gs, walls)
         p = cls(c, r, np.full(r.size, EXTERNAL, np.int8), np.full((r.size, 2), NO_SUPPORT, np.int64),
                 dict(params, **scene))
         from .contacts import find, refuse_overlaps
 
-        refuse_overlaps(p, find(p, max(max_overlap, _core.CONTACT_TOLERANCE)), max_overlap,
+        refuse_overlaps(p, find(p, max(contact_tol, _core.CONTACT_TOLERANCE)), contact_tol,
                         "Packing.from_arrays")
         return p
 
@@ -160,6 +162,13 @@ class Packing:
     theta = property(lambda self: float(self.params["theta"]))
     cohesion = property(lambda self: float(self.params["cohesion"]))
     gs = property(lambda self: float(self.params["gs"]))
+
+    @property
+    def contact_tol(self) -> float:
+        """The contact tolerance its contacts use by default (``from_arrays``): the engine's
+        1e-9 unless the packing was read with a larger one.
+        """
+        return float(self.params.get("contact_tol", _core.CONTACT_TOLERANCE))
 
     @property
     def stop(self) -> np.ndarray:
@@ -214,13 +223,14 @@ class Packing:
         return Packing(self.centers[:k], self.radii[:k], self.stop_code[:k], self.supports[:k],
                        dict(self.params, n=k), draws)
 
-    def contacts(self, rel_tol: float = 1e-9):
+    def contacts(self, rel_tol: float | None = None):
         """All contacts of the finished packing.
 
         Parameters
         ----------
-        rel_tol : float, default 1e-9
-            The gap tolerance, as a fraction of r_i + r_j (see ``granpack.contacts.find``).
+        rel_tol : float, optional
+            The gap tolerance, as a fraction of r_i + r_j (see ``granpack.contacts.find``);
+            default ``self.contact_tol``.
 
         Returns
         -------

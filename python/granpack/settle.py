@@ -81,7 +81,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core, _descent, _validate, stability
+from . import _core, _descent, _validate, contacts, stability
 from .packing import EXTERNAL, FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
@@ -238,6 +238,19 @@ def _stuck_depth(depth: np.ndarray, unstable: np.ndarray, centers: np.ndarray,
     seen[key] = depth[unstable].copy()
 
 
+def _rigid(packing: Packing) -> Packing:
+    """The packing with the engine's contact tolerance: a disk re-placed by the rule of SPEC 3
+    touches exactly, so a packing read with a larger ``contact_tol`` (soft DEM overlaps) is
+    refused if it overlaps beyond the engine's, and settles with the engine's otherwise."""
+    if packing.contact_tol == contacts.REL_TOL:
+        return packing
+    contacts.refuse_overlaps(packing, packing.contacts(), contacts.REL_TOL,
+                             "settle needs disks that do not overlap; packing")
+    params = {k: v for k, v in packing.params.items() if k != "contact_tol"}
+    return Packing._from_engine(packing.centers, packing.radii, packing.stop_code,
+                                packing.supports, params)
+
+
 def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
            max_steps: int = 10000, progress=None, time_limit: float = 3600.0):
     """Settle a packing (SPEC 7.2): rounds of check, release and re-fall, then the descent.
@@ -274,7 +287,9 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         The packing is not stable within ``time_limit`` seconds; the error's ``packing`` and
         ``record`` are what settling had reached (as last checked).
     ValueError
-        Bad parameters (checked before any work).
+        Bad parameters (checked before any work); disks that overlap by more than the
+        engine's 1e-9 of the radii (a packing read with a larger ``contact_tol``; one that
+        overlaps less settles with the engine's tolerance).
     KeyboardInterrupt
         Ctrl-C interrupts.
 
@@ -297,6 +312,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         raise ValueError(f"packing must be a Packing, got {type(packing).__name__}")
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to settle")
+    packing = _rigid(packing)
     t0 = time.perf_counter()
     try:
         # The rounds need the unstable disks and their imbalances, not the optimum: a bound

@@ -57,11 +57,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _validate
-from .contacts import refuse_overlaps
+from .contacts import refuse_overlaps, tolerance
 from .packing import Packing
 
 ROTATIONS = ("locked", "free")
-_OVERLAP_TOL = 1e-9  # relative to r_i + r_j (or r_i against a wall): beyond it, refuse
 _SLACK_TOL = 1e-9    # relative to a disk's weight: its rows need slack
 _FEAS_TOL = 1e-9     # HiGHS's primal feasibility tolerance, in units of each disk's weight
 
@@ -231,11 +230,6 @@ def _certified(packing, c, f, rotation, N, T, scale):
     raise StabilityError(f"the LP found the packing stable, but its forces fail the independent "
                          f"check ({v.reason}; corrected: {v2.reason}): the packing is not known "
                          "to be stable")
-
-
-def _refuse_overlaps(packing, c) -> None:
-    refuse_overlaps(packing, c, _OVERLAP_TOL,
-                             "check needs disks that touch but do not overlap; packing")
 
 
 def assemble(packing, contacts, rotation: str):
@@ -768,11 +762,11 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
 
 def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 3600.0,
           method: str = "auto", feasibility_first: bool = True, warm_start: bool = True,
-          contacts=None, warm=None, exact: bool = True) -> StabilityResult:
+          contacts=None, warm=None, exact: bool = True, contact_tol=None) -> StabilityResult:
     """Is the packing statically stable (SPEC section 7.1)?
 
-    theta, C and Gs come from the packing; the contacts are ``packing.contacts()`` (floor and
-    walls included).
+    theta, C and Gs come from the packing; the contacts are ``packing.contacts(contact_tol)``
+    (floor and walls included).
 
     Parameters
     ----------
@@ -820,6 +814,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         ``unbalanced`` is then the slack of the consistent force network returned, an upper
         bound on the optimum within HiGHS's tolerance of it, and ``result.exact`` is False.
         No basis is kept for a later ``warm`` start.
+    contact_tol : float, optional
+        The contact tolerance (see ``granpack.contacts.find``): gaps within it are contacts,
+        deeper overlaps are refused; the certificate checks gaps and overlaps to it. Default:
+        the packing's own (``Packing.contact_tol``; 1e-9 from the engine). A DEM packing with
+        soft overlaps is checked as rigid disks at its centres.
 
     Returns
     -------
@@ -831,7 +830,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     StabilityError
         HiGHS cannot decide the LP.
     ValueError
-        Bad input, or overlapping disks.
+        Bad input, or disks that overlap by more than ``contact_tol``.
 
     Examples
     --------
@@ -867,9 +866,13 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     if warm is not None and (warm.rotation != rotation or warm.slack.size != packing.n):
         raise ValueError(f"warm: a result of rotation {warm.rotation!r} on {warm.slack.size} "
                          f"disks cannot start a check of rotation {rotation!r} on {packing.n}")
+    tol = tolerance(packing, contact_tol)
+    if tol != packing.contact_tol:  # the certificate reads it off the packing
+        packing = Packing._from_engine(packing.centers, packing.radii, packing.stop_code,
+                                       packing.supports, dict(packing.params, contact_tol=tol))
     f = _weights_and_loads(packing, loads)
     c = packing.contacts() if contacts is None else contacts
-    _refuse_overlaps(packing, c)
+    refuse_overlaps(packing, c, tol, "check: packing")
     A, lower, upper, cols = assemble(packing, c, rotation)
     n, m, dof = packing.n, len(c), A.shape[0] // packing.n
     weight = _load_scale(f, packing.radii, dof)
