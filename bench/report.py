@@ -226,7 +226,7 @@ def frame_stage(quick):
                 sup = np.flatnonzero(c.j < 0)
                 fake = SimpleNamespace(excluded=np.zeros(0, np.int64), loads=frame.nodal(p, None),
                                        reactions=forces["reactions"][sup], i=c.i, j=c.j,
-                                       support_member=sup)
+                                       support_member=sup, length=m["length"])
                 return dict(backward=float(rr / (k_inf * np.abs(u).max() + np.abs(f).max())),
                             residual=float(rr / np.abs(f).max()),
                             equilibrium=frame.equilibrium_error(p, fake))

@@ -69,7 +69,8 @@ PACK_BAD = [
     ("n=10, drop_window='ab'", "drop_window must be a pair"), ("n=10, drop_window=(0.0, 0.01)", "leaves no room"),
     ("n=10, drop_window=(0, 1, 2)", "drop_window must be a pair"),
     ("n=10, walls='yes'", "walls must be True or False"), ("n=10, walls=1", "walls must be True or False"),
-    ("n=10, walls=None", "walls must be True or False"),
+    ("n=10, walls=True, periodic=True", "walls=True with periodic=True"),
+    ("n=10, periodic=None", "periodic must be True or False"),
     ("n=10, progress=42", "progress must be a callable"), ("n=10, progress='x'", "progress must be a callable"),
 ]
 

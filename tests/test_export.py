@@ -29,10 +29,10 @@ def test_lammps_reads_the_data_file(packings, name, tmp_path):
         L.commands_string(f"dimension 2\natom_style sphere\nboundary f f p\nread_data {path}")
         assert L.get_natoms() == p.n
         lo, hi = L.extract_box()[:2]
-        assert (lo[0], hi[0], lo[1], hi[1]) == export.box(p)
+        assert (lo[0], hi[0], lo[1], hi[1]) == export.box(p, p.height)
         if p.walls:
             assert (lo[0], hi[0]) == (0.0, p.width)
-        assert lo[1] == 0.0 and hi[1] == p.height
+        assert lo[1] == 0.0 and hi[1] == 2 * p.height  # headroom: the packed height again
         ids = L.numpy.extract_atom("id")
         order = np.argsort(ids)
         x = L.numpy.extract_atom("x")[order]
@@ -60,8 +60,18 @@ def test_lammps_round_trip_and_types(packings, tmp_path):
     np.testing.assert_array_equal(d["ids"], np.arange(1, p.n + 1))
     assert d["n_types"] == 3
     np.testing.assert_array_equal(d["types"], np.digitize(2 * p.radii, [0.02, 0.04]) + 1)
-    assert d["box"] == {"xlo": 0.0, "xhi": 1.0, "ylo": 0.0, "yhi": p.height,
+    assert d["box"] == {"xlo": 0.0, "xhi": 1.0, "ylo": 0.0, "yhi": 2 * p.height,
                         "zlo": -p.radii.max(), "zhi": p.radii.max()}
+    tight = export.read_lammps(export.lammps(p, tmp_path / "t.data", headroom=0.0))
+    assert tight["box"]["yhi"] == p.height
+    assert export.read_lammps(export.lammps(p, tmp_path / "h.data", headroom=0.25))["box"]["yhi"] == p.height + 0.25
+    # types="auto": one per diameter for a discrete gradation, AUTO_TYPES classes otherwise
+    assert d["n_types"] == 3 and tight["n_types"] == export.AUTO_TYPES
+    m = packings["M"]
+    auto = export.read_lammps(export.lammps(m, tmp_path / "m.data"))
+    np.testing.assert_array_equal(auto["types"], np.searchsorted(np.unique(m.radii), m.radii) + 1)
+    np.testing.assert_array_equal(tight["types"], np.clip(np.floor(
+        (2 * p.radii - 2 * p.radii.min()) / (2 * p.radii.max() - 2 * p.radii.min()) * 10), 0, 9) + 1)
     s = export.read_lammps(export.lammps(p, tmp_path / "s.data", types="stop", mass="sphere"))
     np.testing.assert_array_equal(s["types"], p.stop_code + 1)
     np.testing.assert_array_equal(s["density"], p.gs)
@@ -76,7 +86,9 @@ def test_lammps_box_holds_a_heap(packings):
 
 @pytest.mark.parametrize("kw,match", [
     ({"types": 0}, "types must be between 1 and"),
-    ({"types": "colour"}, "types must be 'size'"),
+    ({"types": "colour"}, "types must be 'auto', 'size'"),
+    ({"headroom": -1.0}, "headroom must be >= 0"),
+    ({"headroom": float("nan")}, "headroom"),
     ({"types": [0.05, 0.01]}, "increasing"),
     ({"types": [0.0, 0.01]}, "do not hold every disk"),
     ({"mass": "lead"}, "mass must be"),

@@ -85,7 +85,8 @@ def test_from_arrays_options():
         stability.check(p, contact_tol=1e-9)
     with pytest.raises(ValueError, match="settle needs disks that do not overlap"):
         granpack.settle(p)
-    for kw, m in [(dict(periodic=True), "periodic must be False"), (dict(contact_tol=-1), "contact_tol"),
+    for kw, m in [(dict(periodic=True, walls=True), "walls=True with periodic=True"),
+                  (dict(periodic=1), "periodic must be True or False"), (dict(contact_tol=-1), "contact_tol"),
                   (dict(contact_tol=math.nan), "contact_tol"), (dict(width=-1.0), "width"),
                   (dict(theta=2.0), "theta"), (dict(source=3), "source"), (dict(walls="yes"), "walls")]:
         with pytest.raises(ValueError, match=m):

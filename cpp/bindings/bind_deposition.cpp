@@ -14,11 +14,11 @@ namespace {
 py::tuple deposit(const In<double>& radii, const In<double>& x_drop, double width, double theta,
                   double cohesion, double gs, bool walls, const In<double>& onto_radii,
                   const In<double>& onto_centers, const In<int8_t>& onto_stop,
-                  const In<int64_t>& onto_supports, const py::object& progress) {
+                  const In<int64_t>& onto_supports, const py::object& progress, bool periodic) {
   if (radii.size() != x_drop.size())
     throw std::invalid_argument("radii and x_drop must have the same length");
   const granpack::PackingArrays onto = packing_arrays(onto_centers, onto_radii, onto_stop, onto_supports);
-  const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
+  const granpack::DepositionParams params{width, theta, cohesion, gs, walls, periodic};
   ProgressHook hook(progress);
   granpack::DepositionResult res;
   {
@@ -49,7 +49,7 @@ void bind_deposition(py::module_& m) {
   m.def("deposit", &deposit, py::arg("radii"), py::arg("x_drop"), py::arg("width"),
         py::arg("theta"), py::arg("cohesion"), py::arg("gs"), py::arg("walls"),
         py::arg("onto_radii"), py::arg("onto_centers"), py::arg("onto_stop"),
-        py::arg("onto_supports"), py::arg("progress") = py::none(),
+        py::arg("onto_supports"), py::arg("progress") = py::none(), py::arg("periodic") = false,
         "Deposit disks in order onto the given disks; returns (centers, radii, stop codes, "
         "supports, completed).");
 }

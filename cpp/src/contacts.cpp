@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "granpack/deposition.hpp"
 #include "granpack/grid.hpp"
@@ -12,14 +13,17 @@
 namespace granpack {
 
 ContactList find_contacts(const double* c, const double* r, size_t n, double width, bool walls,
-                          double rel_tol) {
+                          double rel_tol, bool periodic) {
   if (!(rel_tol >= 0.0 && rel_tol <= 1.0))
     throw std::invalid_argument("rel_tol must be in [0, 1], got " + fmt_double(rel_tol));
-  if (walls) check_length(Param{"width"}, width);
+  if (periodic && walls) throw std::invalid_argument("periodic: a periodic box has no walls");
+  if (walls || periodic) check_length(Param{"width"}, width);
   ContactList out;
   if (n == 0) return out;
   // The caller is not trusted: a NaN or huge coordinate would send the grid out of range.
-  double r_big = 0.0, x_lo = c[0], x_hi = c[0], scale = walls ? width : 0.0;
+  // The scene scale (ties, touching): a periodic box's is the engine's, three widths.
+  double r_big = 0.0, x_lo = c[0], x_hi = c[0],
+         scale = walls ? width : periodic ? kPeriodicExtent * width : 0.0;
   for (size_t k = 0; k < n; ++k) {
     const auto i = static_cast<long long>(k);
     check_length(Param{"radii", i}, r[k]);
@@ -29,6 +33,13 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     x_lo = std::min(x_lo, c[2 * k]);
     x_hi = std::max(x_hi, c[2 * k]);
     scale = std::max(scale, scene_extent(0.0, c[2 * k], c[2 * k + 1], r[k]));
+    if (periodic && !(c[2 * k] >= 0.0 && c[2 * k] < width))
+      throw std::invalid_argument(Param{"centers", i, "[0]"}.str() + " = " + fmt_double(c[2 * k]) +
+                                  " is outside the period [0, width) = [0, " + fmt_double(width) + ")");
+    if (periodic && !(4.0 * r[k] < width))
+      throw std::invalid_argument(Param{"radii", i}.str() + " = " + fmt_double(r[k]) +
+                                  " is not below a quarter of the period " + fmt_double(width) +
+                                  " (a pair would touch through two images)");
   }
   for (size_t k = 0; k < n; ++k) check_resolution(Param{"radii", static_cast<long long>(k)}, r[k], scale);
   // The grid, unless the disks are scattered over far more cells than a packing fills (then a
@@ -57,7 +68,10 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     out.ny.push_back(ny);
     out.gap.push_back(gap);
   };
-  std::vector<int32_t> near;
+  // Candidates (b, shift): disk b's image shift widths to the right. Periodic: the query box
+  // is looked up again one period over where it crosses a seam (width > 4 r_big: the boxes
+  // never overlap, and a pair touches through one image at most).
+  std::vector<std::pair<int32_t, int>> near;
   for (size_t a = 0; a < n; ++a) {
     const double xa = c[2 * a], ya = c[2 * a + 1], ra = r[a];
     const double g_floor = ya - ra, tol_wall = touch_tolerance(ra, scale, rel_tol);
@@ -69,21 +83,27 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     }
     near.clear();
     const double reach = ra + touch_tolerance(ra + r_big, scale, rel_tol);
-    if (use_grid) {
-      grid.visit_box(xa - reach, xa + reach, ya - reach, ya + reach, [&](int32_t b) {
-        if (static_cast<size_t>(b) > a) near.push_back(b);
-      });
-    } else {
-      const double far = reach + r_big;  // as the grid's box grown by its levels' radius bound
-      const auto lo = std::lower_bound(xs.begin(), xs.end(), xa - far) - xs.begin();
-      const auto hi = std::upper_bound(xs.begin(), xs.end(), xa + far) - xs.begin();
-      for (auto k = lo; k < hi; ++k)
-        if (static_cast<size_t>(by_x[k]) > a && std::fabs(c[2 * by_x[k] + 1] - ya) <= far)
-          near.push_back(by_x[k]);
+    for (int shift = -1; shift <= 1; ++shift) {
+      const double span = reach + r_big;  // a neighbour's centre lies within this of a's
+      if (shift != 0 && !(periodic && (shift > 0 ? xa + span >= width : xa - span < 0.0))) continue;
+      const double xq = xa - shift * width;  // where b's images shift widths over are near a
+      if (use_grid) {
+        grid.visit_box(xq - reach, xq + reach, ya - reach, ya + reach, [&](int32_t b) {
+          if (static_cast<size_t>(b) > a) near.push_back({b, shift});
+        });
+      } else {
+        const double far = reach + r_big;  // as the grid's box grown by its levels' radius bound
+        const auto lo = std::lower_bound(xs.begin(), xs.end(), xq - far) - xs.begin();
+        const auto hi = std::upper_bound(xs.begin(), xs.end(), xq + far) - xs.begin();
+        for (auto k = lo; k < hi; ++k)
+          if (static_cast<size_t>(by_x[k]) > a && std::fabs(c[2 * by_x[k] + 1] - ya) <= far)
+            near.push_back({by_x[k], shift});
+      }
     }
     std::sort(near.begin(), near.end());
-    for (int32_t b : near) {
-      const double dx = c[2 * b] - xa, dy = c[2 * b + 1] - ya;
+    for (const auto& [b, shift] : near) {
+      const double xb = shift == 0 ? c[2 * b] : c[2 * b] + shift * width;
+      const double dx = xb - xa, dy = c[2 * b + 1] - ya;
       const double d = std::sqrt(dx * dx + dy * dy), sum = ra + r[b];
       if (d == 0.0)  // no normal exists, and no packing holds two disks at one point
         throw std::invalid_argument("disks " + std::to_string(a) + " and " + std::to_string(b) +

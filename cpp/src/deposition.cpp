@@ -42,10 +42,37 @@ Deposition::Deposition(const DepositionParams& params, double r_big, double x_lo
     : p_(params),
       tan_theta_(std::tan(params.theta)),
       grid_(r_big, x_lo, x_hi, radii, n),
-      extent_(params.walls ? params.width : 0.0) {}
+      extent_(params.walls ? params.width : params.periodic ? kPeriodicExtent * params.width : 0.0),
+      // a step starts with the disk in [0, width): its support lies within 2 r_big of there,
+      // the slide's end within 2 r_big of that, and what it meets within 2 r_big more
+      ghost_(params.periodic ? 6.0 * r_big : 0.0) {}
+
+void Deposition::insert_images(int32_t id, double x, double y, double r) {
+  if (!p_.periodic) return;
+  const double w = p_.width;
+  for (int k = -2; k <= 2; ++k) {  // width > 4 r_big: ghost_ < 1.5 width, two periods reach
+    if (k == 0) continue;
+    const double xs = x + k * w;
+    if (xs > -ghost_ && xs < w + ghost_) grid_.insert(id, xs, y, r, k);
+  }
+}
+
+void Deposition::wrap(Vec2& pos, int& on_image) const {
+  if (!p_.periodic) return;
+  if (pos.x >= p_.width) {
+    pos.x -= p_.width;  // exact (Sterbenz): a step moves a disk less than a width
+    --on_image;
+  } else if (pos.x < 0.0) {
+    pos.x += p_.width;
+    ++on_image;
+    if (pos.x >= p_.width) pos.x = 0.0;  // -tiny + width rounded up to the width
+  }
+}
 
 void Deposition::add_placed(double r, const Placement& p) {
-  grid_.insert(static_cast<int32_t>(disks_.size()), p.centre.x, p.centre.y, r);
+  const auto id = static_cast<int32_t>(disks_.size());
+  grid_.insert(id, p.centre.x, p.centre.y, r);
+  insert_images(id, p.centre.x, p.centre.y, r);
   disks_.push_back({p.centre.x, p.centre.y, r});
   stop_.push_back(static_cast<int8_t>(p.stop));
   supports_.push_back(p.support[0]);
@@ -58,6 +85,7 @@ void Deposition::add_placed(const PackingArrays& onto) {
   grid_.insert_all(onto.centres.data(), onto.radii.data(), onto.size());
   for (size_t i = 0; i < onto.size(); ++i) {
     const double x = onto.centres[2 * i], y = onto.centres[2 * i + 1], r = onto.radii[i];
+    insert_images(static_cast<int32_t>(i), x, y, r);
     disks_.push_back({x, y, r});
     stop_.push_back(onto.stop[i]);
     supports_.push_back(onto.supports[2 * i]);
@@ -167,7 +195,7 @@ Deposition::Candidate Deposition::fall(double r, Vec2& pos, int64_t exclude, dou
         if (std::fabs(x - d.x) >= reach_b - tau) continue;
         const double yc = landing_height(x, d.x, d.y, reach_b);
         if (yc > y0 + tau || yc < best - tau) continue;
-        cands.push_back({yc, kRankDisk, d.id});
+        cands.push_back({yc, kRankDisk, d.id, d.image});
         if (yc > best) {
           best = yc;
           stop_y = best - below;
@@ -192,9 +220,9 @@ bool Deposition::stable_on(double r, double u, double v) const {
   return u <= v * tan_theta_ + c_per_w * std::sqrt(u * u + v * v);
 }
 
-Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a0, double tau,
-                                        double& a_event) const {
-  const Vec2 b = centre(on);
+Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, int on_image, double a0,
+                                        double tau, double& a_event) const {
+  const Vec2 b = centre(on, on_image);
   const double reach = r + disks_[on].r;
   const int s = pos.x - b.x >= 0.0 ? 1 : -1;
   const double tau_a = tau / reach;
@@ -258,7 +286,7 @@ Deposition::Candidate Deposition::slide(double r, Vec2 pos, int64_t on, double a
       e = std::max(wrap_from(alpha - beta, a0 - tau_a), a0);
     }
     if (e <= a_max) {
-      ev.push_back({e, kRankDisk, id});
+      ev.push_back({e, kRankDisk, id, d.image});
       first_disk = std::min(first_disk, e);
     }
   };
@@ -303,7 +331,9 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
   int64_t exclude = kNoSupport;
   long events = 0;
   bool done = false;
+  int image = 0;  // of the disk rested on
   while (!done) {
+    wrap(pos, image);  // a fall again from past a seam
     const Candidate hit = fall(r, pos, exclude, tau);
     if (hit.rank == kRankFloor) {
       out.stop = Stop::Floor;
@@ -311,12 +341,14 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
       break;
     }
     int64_t on = hit.id;
+    image = hit.image;
     while (true) {
+      wrap(pos, image);
       if (++events > max_events)
         throw std::runtime_error("deposition: disk " + std::to_string(self) +
                                  " did not come to rest after " + std::to_string(max_events) +
                                  " events (a bug: please report its radii and drops)");
-      const Vec2 b = centre(on);
+      const Vec2 b = centre(on, image);
       if (stable_on(r, std::fabs(pos.x - b.x), pos.y - b.y)) {
         out.stop = Stop::Perched;
         out.support[0] = on;
@@ -327,7 +359,7 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
       const double reach = r + disks_[on].r;
       const int s = pos.x - b.x >= 0.0 ? 1 : -1;
       double a = a0;
-      const Candidate e = slide(r, pos, on, a0, tau, a);
+      const Candidate e = slide(r, pos, on, image, a0, tau, a);
       if (a > a0) pos = arc_point(b, reach, s, a);
       if (e.rank == kRankFloor) {
         pos.y = r;
@@ -343,7 +375,7 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
         done = true;
       } else if (e.rank == kRankDisk) {
         // Brackets within the tie tolerance: a centre exactly above C counts as cradled.
-        const double cx = centre(e.id).x;
+        const double cx = centre(e.id, e.image).x;
         if ((b.x - tau <= pos.x && pos.x <= cx + tau) || (cx - tau <= pos.x && pos.x <= b.x + tau)) {
           out.stop = Stop::Cradled;
           out.support[0] = on;
@@ -351,6 +383,7 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
           done = true;
         } else {
           on = e.id;  // rests on the new disk alone: check it again
+          image = e.image;
           continue;
         }
       } else {  // past the equator: fall freely again, not onto the disk just left
@@ -360,6 +393,7 @@ Placement Deposition::drop(double r, double x_drop, double y_start) {
       break;
     }
   }
+  wrap(pos, image);
   out.centre = pos;
   add_placed(r, out);
   return out;
@@ -388,7 +422,9 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
     throw std::invalid_argument("cohesion must be >= 0 and finite, got " + fmt_double(params.cohesion));
   if (!(params.gs > 0.0) || !std::isfinite(params.gs))
     throw std::invalid_argument("gs must be positive and finite, got " + fmt_double(params.gs));
-  double extent = params.walls ? params.width : 0.0;
+  if (params.periodic && params.walls)
+    throw std::invalid_argument("periodic: a periodic box has no walls (walls must be false)");
+  double extent = params.walls ? params.width : params.periodic ? kPeriodicExtent * params.width : 0.0;
   for (size_t i = 0; i < m; ++i) {
     const double r = onto.radii[i], x = onto.centres[2 * i], y = onto.centres[2 * i + 1];
     check_length(el("onto.radii", i), r);
@@ -405,6 +441,13 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
                                     std::to_string(s) + " points to no other disk nor a boundary "
                                     "(-1 floor, -2 left wall, -3 right wall, -4 none)");
     }
+    if (params.periodic && !(x >= 0.0 && x < params.width))
+      throw std::invalid_argument(at("onto.centers", i) + "[0] = " + fmt_double(x) +
+                                  " is outside the period [0, width) = [0, " +
+                                  fmt_double(params.width) + ")");
+    if (params.periodic && !(4.0 * r < params.width))
+      throw std::invalid_argument(at("onto.radii", i) + " = " + fmt_double(r) +
+                                  " is not below a quarter of the period " + fmt_double(params.width));
     extent = std::max(extent, scene_extent(0.0, x, y, r));
   }
   for (size_t i = 0; i < m; ++i) check_resolution(el("onto.radii", i), onto.radii[i], extent);
@@ -418,6 +461,14 @@ void check_inputs(const DepositionParams& params, const double* radii, const dou
     if (params.walls && !(x >= r && x <= params.width - r))
       throw std::invalid_argument(at("x_drop", i) + " = " + fmt_double(x) +
                                   " is outside [r, width - r] for r = " + fmt_double(r));
+    // a pair touches through one image only, and the index's images reach two periods
+    if (params.periodic && !(4.0 * r < params.width))
+      throw std::invalid_argument(at("radii", i) + " = " + fmt_double(r) +
+                                  " is not below a quarter of the period " + fmt_double(params.width));
+    if (params.periodic && !(x >= 0.0 && x < params.width))
+      throw std::invalid_argument(at("x_drop", i) + " = " + fmt_double(x) +
+                                  " is outside the period [0, width) = [0, " +
+                                  fmt_double(params.width) + ")");
   }
   // The resolution limit against the scene known before the first drop (the pile's growth is
   // checked as it happens).
@@ -442,6 +493,10 @@ DepositionResult deposit(const DepositionParams& params, const double* radii,
     r_big = std::max(r_big, onto.radii[i]);
     x_lo = std::min(x_lo, onto.centres[2 * i]);
     x_hi = std::max(x_hi, onto.centres[2 * i]);
+  }
+  if (params.periodic) {  // the images the index holds
+    x_lo = -6.0 * r_big;
+    x_hi = params.width + 6.0 * r_big;
   }
   DepositionResult res;
   if (r_big == 0.0) {

@@ -48,7 +48,7 @@ int DiskGrid::octave_of(double r) const {
 
 int DiskGrid::level_of(double r) const { return octave_level_[octave_of(r)]; }
 
-void DiskGrid::insert(int32_t id, double x, double y, double r) {
+void DiskGrid::insert(int32_t id, double x, double y, double r, int32_t image) {
   const int k = level_of(r);
   if (static_cast<int>(levels_.size()) <= k) {
     const int old = static_cast<int>(levels_.size());
@@ -112,7 +112,7 @@ void DiskGrid::insert(int32_t id, double x, double y, double r) {
   const size_t kr = static_cast<size_t>(row - col->row0);
   size_t pos = col->start[kr + 1];
   while (pos > col->start[kr] && col->items[pos - 1].y > y) --pos;
-  col->items.insert(col->items.begin() + static_cast<std::ptrdiff_t>(pos), GridItem{x, y, r, id});
+  col->items.insert(col->items.begin() + static_cast<std::ptrdiff_t>(pos), GridItem{x, y, r, id, image});
   moved_ += col->items.size() - 1 - pos;
   for (size_t j = kr + 1; j < col->start.size(); ++j) ++col->start[j];
   col->top = std::max(col->top, y + r);

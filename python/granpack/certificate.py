@@ -68,9 +68,11 @@ def _scale(f: np.ndarray, radii: np.ndarray, rotation: str) -> np.ndarray:
     return np.where(s > 0, s, floor)
 
 
-def _largest_overlap(centers: np.ndarray, radii: np.ndarray, width: float, walls: bool) -> float:
+def _largest_overlap(centers: np.ndarray, radii: np.ndarray, width: float, walls: bool,
+                     periodic: bool = False) -> float:
     """Largest overlap, relative, over every disk pair and the floor (and walls): a kd-tree of
-    the centres, pairs closer than the two largest radii, then exact distances."""
+    the centres (periodic in x with a period), pairs closer than the two largest radii, then
+    exact distances under the minimum image."""
     from scipy.spatial import cKDTree
 
     worst = float(np.max((radii - centers[:, 1]) / radii, initial=-np.inf))
@@ -79,10 +81,15 @@ def _largest_overlap(centers: np.ndarray, radii: np.ndarray, width: float, walls
                     float(np.max((centers[:, 0] + radii - width) / radii)))
     if radii.size > 1:
         reach = 2.0 * float(radii.max())
-        pairs = cKDTree(centers).query_pairs(reach, output_type="ndarray")
+        # periodic: a box in y taller than twice the packing, so that only x wraps
+        box = [width, 2.0 * float(centers[:, 1].max()) + 4.0 * reach] if periodic else None
+        pairs = cKDTree(centers, boxsize=box).query_pairs(reach, output_type="ndarray")
         if pairs.size:
             a, b = pairs[:, 0], pairs[:, 1]
-            d = np.hypot(*(centers[b] - centers[a]).T)
+            dv = centers[b] - centers[a]
+            if periodic:
+                dv[:, 0] -= width * np.round(dv[:, 0] / width)
+            d = np.hypot(dv[:, 0], dv[:, 1])
             s = radii[a] + radii[b]
             worst = max(worst, float(np.max((s - d) / s)))
     return max(worst, 0.0)
@@ -163,6 +170,8 @@ def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLER
     disk = j >= 0
     jj = np.where(disk, j, 0)
     d = c[jj] - c[i]
+    if getattr(packing, "periodic", False):  # towards the nearest image of j
+        d[:, 0] -= np.where(disk, packing.width * np.round(d[:, 0] / packing.width), 0.0)
     dist = np.hypot(d[:, 0], d[:, 1])
     nx = np.where(disk, d[:, 0] / np.where(dist > 0, dist, 1.0), np.select(
         [j == -2, j == -3], [-1.0, 1.0], 0.0))
@@ -195,7 +204,8 @@ def verify(packing, i, j, N, T, *, rotation: str, loads=None, tol: float = TOLER
     mu = float(np.tan(packing.theta))
     cone = float(np.max((np.abs(T) - mu * np.maximum(N, 0.0) - packing.cohesion) / si,
                         initial=-np.inf))
-    overlap = _largest_overlap(c, r, packing.width, packing.walls)
+    overlap = _largest_overlap(c, r, packing.width, packing.walls,
+                               getattr(packing, "periodic", False))
 
     reason = ""
     if overlap > gtol:

@@ -110,7 +110,8 @@ def find(packing, rel_tol: float | None = None) -> Contacts:
     else:
         rel_tol = _validate.real("rel_tol", rel_tol, lo=0, hi=1)
     i, j, nx, ny, gap = _core.find_contacts(packing.centers, packing.radii, packing.width,
-                                            packing.walls, rel_tol)
+                                            packing.walls, rel_tol,
+                                            getattr(packing, "periodic", False))
     return Contacts(i, j, np.column_stack([nx, ny]), gap)
 
 

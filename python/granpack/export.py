@@ -24,11 +24,13 @@ writes the file complete or not at all; where the format allows, a reader gives 
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
 import numpy as np
 
+from . import _validate
 from ._extras import need
 from .packing import STOP_REASONS, Packing, _jsonable, atomic_path
 
@@ -48,9 +50,10 @@ def _check_packing(p) -> Packing:
 
 
 MAX_TYPES = 10**6  # size classes at most (more than any packing has disks to fill)
+AUTO_TYPES = 10  # types="auto": one per diameter up to this many diameters, else this many classes
 
 
-def box(p: Packing) -> tuple:
+def box(p: Packing, headroom: float = 0.0) -> tuple:
     """The box written to files.
 
     Parameters
@@ -62,7 +65,7 @@ def box(p: Packing) -> tuple:
     (xlo, xhi, ylo, yhi) : tuple of float
         The walls, or the drop range widened to hold every disk; the floor to the packed height.
     """
-    if p.walls:
+    if p.walls or p.periodic:  # periodic: the period exactly, for boundary p f p
         xlo, xhi = 0.0, p.width
     else:
         dw = p.params.get("drop_window") or (0.0, p.width)
@@ -70,18 +73,20 @@ def box(p: Packing) -> tuple:
         if p.n:
             xlo = min(xlo, float((p.centers[:, 0] - p.radii).min()))
             xhi = max(xhi, float((p.centers[:, 0] + p.radii).max()))
-    return xlo, xhi, 0.0, max(p.height, 1e-12 * (xhi - xlo))
+    return xlo, xhi, 0.0, max(p.height + headroom, 1e-12 * (xhi - xlo))
 
 
-def atom_types(p: Packing, types="size"):
+def atom_types(p: Packing, types="auto"):
     """Atom types by a rule (see the module docstring).
 
     Parameters
     ----------
     p : Packing
-    types : "size", "stop", int or sequence of float, default "size"
-        One type per distinct diameter, per stop reason, k size classes of equal width in
-        diameter, or a list of diameter edges.
+    types : "auto", "size", "stop", int or sequence of float, default "auto"
+        "auto": one type per distinct diameter when there are at most AUTO_TYPES (a discrete
+        gradation), else AUTO_TYPES size classes (a continuous one, which would otherwise give
+        one type per disk); "size": one type per distinct diameter; "stop": one per stop
+        reason; k size classes of equal width in diameter; or a list of diameter edges.
 
     Returns
     -------
@@ -96,6 +101,8 @@ def atom_types(p: Packing, types="size"):
         A bad rule.
     """
     d = 2 * p.radii
+    if isinstance(types, str) and types == "auto":
+        types = "size" if np.unique(d).size <= AUTO_TYPES else AUTO_TYPES
     if isinstance(types, str) and types == "size":
         values, t = np.unique(d, return_inverse=True)
         return t.astype(np.int64) + 1, [f"d={float(v)!r}" for v in values]
@@ -120,8 +127,8 @@ def atom_types(p: Packing, types="size"):
             raise ValueError(f"types: diameter edges [{edges[0]!r}, {edges[-1]!r}] do not hold "
                              f"every disk (diameters {float(d.min())!r} to {float(d.max())!r})")
     else:
-        raise ValueError(f"types must be 'size', 'stop', a number of size classes or a list of "
-                         f"diameter edges, got {types!r}")
+        raise ValueError(f"types must be 'auto', 'size', 'stop', a number of size classes or a "
+                         f"list of diameter edges, got {types!r}")
     t = np.clip(np.searchsorted(edges, d, side="right"), 1, edges.size - 1)
     return t.astype(np.int64), [f"d in [{a:.6g}, {b:.6g}]" for a, b in zip(edges[:-1], edges[1:])]
 
@@ -133,7 +140,7 @@ def _header(p: Packing) -> str:
 
 
 # -- LAMMPS ------------------------------------------------------------------------------------
-def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
+def lammps(p: Packing, path, *, types="auto", mass="disk", headroom=None) -> Path:
     """Write a 2-D LAMMPS data file, ``atom_style sphere`` (see the module docstring).
 
     LAMMPS sets each atom's mass to 4/3 pi r^3 density, in 2-D too.
@@ -142,11 +149,15 @@ def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
     ----------
     p : Packing
     path : str or os.PathLike
-    types : "size", "stop", int or sequence of float, default "size"
+    types : "auto", "size", "stop", int or sequence of float, default "auto"
         The atom types (``atom_types``).
     mass : {"disk", "sphere"}, default "disk"
         "disk" writes density = 3 Gs / (4 r), so that the mass is granpack's Gs pi r^2 per
         unit thickness; "sphere" writes density = Gs (the mass of a sphere of that radius).
+    headroom : float, optional
+        Room above the packing in the box (length units, >= 0); default the packed height (a
+        box twice as tall as the packing): under fixed boundaries LAMMPS deletes an atom that
+        leaves the box, and disks rise a little as a packing relaxes.
 
     Returns
     -------
@@ -186,7 +197,8 @@ def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
         rho = [p.gs] * p.n
     else:
         raise ValueError(f"mass must be 'disk' or 'sphere', got {mass!r}")
-    xlo, xhi, ylo, yhi = box(p)
+    headroom = p.height if headroom is None else _validate.real("headroom", headroom, lo=0)
+    xlo, xhi, ylo, yhi = box(p, headroom)
     half = float(p.radii.max()) if p.n else 0.5
     path = Path(path)
     with atomic_path(path) as tmp, open(tmp, "w") as fh:
@@ -197,6 +209,166 @@ def lammps(p: Packing, path, *, types="size", mass="disk") -> Path:
         rows = zip(range(1, p.n + 1), t.tolist(), (2 * p.radii).tolist(), rho,
                    p.centers[:, 0].tolist(), p.centers[:, 1].tolist())
         fh.writelines(f"{k} {ty} {dd!r} {rh!r} {x!r} {y!r} 0.0\n" for k, ty, dd, rh, x, y in rows)
+    return path
+
+
+def lammps_input(p: Packing, path, *, G, nu, restitution=0.5, data=None, dump=None,
+                 types="auto", mass="disk", headroom=None, viscous=0.1, rest_speed=1e-4,
+                 max_steps=2_000_000, step_fraction=0.05) -> Path:
+    """Write a LAMMPS input script that relaxes the packing to rest, and its data file beside it.
+
+    ``lmp -in PATH``, run in the script's directory, then needs no edits: 2-D ``atom_style
+    sphere``, ``pair_style granular`` with Hertz contacts from G and nu (E = 2 G (1 + nu)),
+    Mindlin tangential stiffness and friction mu = tan(theta), Tsuji damping with the given
+    restitution; the floor (and the walls) as ``fix wall/gran`` with the same model; gravity
+    g = 1 along -y (with ``mass="disk"`` each disk weighs Gs pi r^2, as in granpack);
+    ``fix nve/sphere disc``, ``fix enforce2d``; a periodic packing runs with ``boundary p fm
+    p`` (x periodic with the packing's width); a light global damping (``fix viscous``), which
+    acts only on moving disks and so leaves the state at rest as it is, but without which a
+    disk rolling along the floor (rolling meets no resistance) would never stop. The box grows upward (``boundary f fm p``; on
+    an open floor x grows too, ``mm``) and a lost atom is an error. The run stops when every
+    disk's speed |v| + r |omega| stays below ``rest_speed`` sqrt(g r_min) (``fix halt``, checked
+    every 1000 steps), or after ``max_steps``, then writes the disks (``id x y radius``, sorted
+    by id) to ``dump``, which ``granpack.io.read_lammps_dump`` reads back, and prints whether
+    they came to rest.
+
+    Cohesion has no counterpart in this contact model: a packing with cohesion > 0 is written
+    without it, with a warning. Soft contacts overlap, the more the softer G is (measured on a
+    settled 100-disk packing 0.6 high, Gs = 1: 0.4 % of r at G = 1e6): read the result with a
+    ``contact_tol`` above the largest overlap (``granpack.io.read_lammps_dump(path,
+    width=p.width, contact_tol=0.02)``; a refusal names the largest).
+
+    Parameters
+    ----------
+    p : Packing
+        With walls or on an open floor.
+    path : str or os.PathLike
+        The input script (e.g. "relax.in").
+    G, nu : float
+        Shear modulus (> 0, force per area in the packing's units, Gs = weight per volume) and
+        Poisson's ratio (in (-1, 0.5]).
+    restitution : float, default 0.5
+        Coefficient of restitution of the Tsuji damping, in (0, 1].
+    data, dump : str or os.PathLike, optional
+        The data file written (default ``path`` with suffix .data) and the dump the run writes
+        (default suffix .dump). Names relative to the script's directory are written as such.
+    types, mass, headroom
+        As for ``lammps``.
+    viscous : float, default 0.1
+        The damping rate of ``fix viscous`` (gamma = viscous m sqrt(g / r) for the disk of mean
+        mass m and mean radius r); 0 leaves it out.
+    rest_speed : float, default 1e-4
+        At rest: every disk slower than this times sqrt(g r_min).
+    max_steps : int, default 2000000
+    step_fraction : float, default 0.05
+        The time step over the Rayleigh time pi r sqrt(rho / G) / (0.1631 nu + 0.8766) of the
+        lightest-per-size disk (the smallest, with ``mass="disk"``).
+
+    Returns
+    -------
+    pathlib.Path
+        The script (the data file is written first; each complete or not at all).
+
+    Raises
+    ------
+    ValueError
+        Bad options, or a packing ``lammps`` refuses.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import granpack
+    >>> from granpack import export
+    >>> p = granpack.pack(50, "M", r_max=0.05, theta=0.4, seed=0)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> script = export.lammps_input(p, os.path.join(tmp.name, "relax.in"), G=1e6, nu=0.3)
+    >>> sorted(f.name for f in script.parent.iterdir())
+    ['relax.data', 'relax.in']
+    >>> tmp.cleanup()
+    """
+    import warnings
+
+    p = _check_packing(p)
+    G = _validate.real("G", G, lo=0, lo_open=True)
+    nu = _validate.real("nu", nu, lo=-1, hi=0.5, lo_open=True)
+    restitution = _validate.real("restitution", restitution, lo=0, hi=1, lo_open=True)
+    rest_speed = _validate.real("rest_speed", rest_speed, lo=0, lo_open=True)
+    viscous = _validate.real("viscous", viscous, lo=0)
+    step_fraction = _validate.real("step_fraction", step_fraction, lo=0, hi=1, lo_open=True)
+    max_steps = _validate.integer("max_steps", max_steps, lo=1)
+    if mass not in ("disk", "sphere"):
+        raise ValueError(f"mass must be 'disk' or 'sphere', got {mass!r}")
+    if not p.n:
+        raise ValueError("packing has no disks: there is nothing to relax")
+    path = Path(path)
+    data = path.with_suffix(".data") if data is None else Path(data)
+    dump = path.with_suffix(".dump") if dump is None else Path(dump)
+    for name, f in (("data", data), ("dump", dump)):
+        if f.resolve() == path.resolve():
+            raise ValueError(f"{name} must differ from the script's path, got {str(f)!r}")
+    if p.cohesion > 0:
+        warnings.warn(f"lammps_input: cohesion {p.cohesion!r} is not modelled (Hertz-Mindlin "
+                      "with Coulomb friction has no cohesive tangential limit): written without "
+                      "it", UserWarning, stacklevel=2)
+    r_min, r_max = float(p.radii.min()), float(p.radii.max())
+    rho = 0.75 * p.gs / r_min if mass == "disk" else p.gs
+    dt = step_fraction * math.pi * r_min * math.sqrt(rho / G) / (0.1631 * nu + 0.8766)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"the time step {dt!r} from G = {G!r}, Gs = {p.gs!r} and r_min = "
+                         f"{r_min!r} is not a positive double: rescale the units")
+    model = (f"hertz/material {2 * G * (1 + nu)!r} {restitution!r} {nu!r} tangential mindlin "
+             f"NULL 1.0 {math.tan(p.theta)!r} damping tsuji")
+    speed = rest_speed * math.sqrt(r_min)
+    m = p.gs * math.pi * p.radii**2 if mass == "disk" else p.gs * 4 / 3 * math.pi * p.radii**3
+    gamma = viscous * float(m.mean()) / math.sqrt(float(p.radii.mean()))
+
+    def rel(f: Path) -> str:  # relative to the script's directory where it lies below it
+        try:
+            return str(f.resolve().relative_to(path.resolve().parent))
+        except ValueError:
+            return str(f.resolve())
+
+    for f in (rel(data), rel(dump)):
+        if any(ch.isspace() for ch in f) or '"' in f:
+            raise ValueError(f"file names in a LAMMPS script cannot hold spaces or quotes, got {f!r}")
+    x = "p" if p.periodic else "f" if p.walls else "mm"
+    walls = (f"fix walls all wall/gran granular {model} xplane 0.0 {p.width!r}\n"
+             if p.walls else "")
+    script = (
+        f"# {_header(p)}\n"
+        f"# written by granpack.export.lammps_input: relax the packing to rest under gravity\n"
+        f"# G = {G!r}, nu = {nu!r}, e = {restitution!r}, mu = tan(theta = {p.theta!r}), "
+        f"viscous damping {viscous!r}"
+        + (f"; cohesion {p.cohesion!r} not modelled" if p.cohesion > 0 else "") + "\n"
+        "units lj\ndimension 2\natom_style sphere\n"
+        f"boundary {x} fm p\n"
+        "comm_modify vel yes\n"
+        f"read_data {rel(data)}\n"
+        "pair_style granular\n"
+        f"pair_coeff * * {model}\n"
+        f"neighbor {0.5 * r_max!r} bin\nneigh_modify delay 0\n"
+        "fix move all nve/sphere disc\n"
+        "fix gravity all gravity 1.0 vector 0 -1 0\n"
+        f"fix floor all wall/gran granular {model} yplane 0.0 NULL\n"
+        f"{walls}"
+        + (f"fix damping all viscous {gamma!r}\n" if gamma > 0 else "") +
+        "fix plane all enforce2d\n"
+        f"timestep {dt!r}\n"
+        "compute spin all property/atom radius omegaz\n"
+        "variable speed atom sqrt(vx*vx+vy*vy)+c_spin[1]*abs(c_spin[2])\n"
+        "compute vmax all reduce max v_speed\n"
+        "variable vmax equal c_vmax\n"
+        "thermo_style custom step atoms ke c_vmax\n"
+        "thermo_modify lost error\n"
+        "thermo 10000\n"
+        f"fix rest all halt 1000 v_vmax < {speed!r} error continue\n"
+        f"run {max_steps}\n"
+        f"write_dump all custom {rel(dump)} id x y radius modify sort id format float %.17g\n"
+        f'if "${{vmax}} < {speed!r}" then "print \'granpack: at rest after $(step) steps\'" '
+        f'else "print \'granpack: NOT at rest after $(step) steps (largest speed ${{vmax}})\'"\n')
+    lammps(p, data, types=types, mass=mass, headroom=headroom)
+    with atomic_path(path) as tmp, open(tmp, "w") as fh:
+        fh.write(script)
     return path
 
 
@@ -279,7 +451,7 @@ def read_text(path) -> np.ndarray:
     return text_rows(path)
 
 
-def xyz(p: Packing, path, *, types="size") -> Path:
+def xyz(p: Packing, path, *, types="auto") -> Path:
     """Write extended XYZ (OVITO, ASE).
 
     A count line, a comment line with ``Lattice`` (the box) and ``Properties``, then
@@ -289,7 +461,7 @@ def xyz(p: Packing, path, *, types="size") -> Path:
     ----------
     p : Packing
     path : str or os.PathLike
-    types : "size", "stop", int or sequence of float, default "size"
+    types : "auto", "size", "stop", int or sequence of float, default "auto"
         As for ``lammps``.
 
     Returns
@@ -304,7 +476,7 @@ def xyz(p: Packing, path, *, types="size") -> Path:
     props = "Properties=id:I:1:species:S:1:pos:R:3:radius:R:1:stop:S:1"
     with atomic_path(path) as tmp, open(tmp, "w") as fh:
         fh.write(f'{p.n}\nLattice="{xhi - xlo!r} 0.0 0.0 0.0 {yhi - ylo!r} 0.0 0.0 0.0 1.0" '
-                 f'Origin="{xlo!r} {ylo!r} -0.5" {props} pbc="F F F" '
+                 f'Origin="{xlo!r} {ylo!r} -0.5" {props} pbc="{"T" if p.periodic else "F"} F F" '
                  f'comment="{_header(p).replace(chr(34), chr(39))}"\n')
         rows = zip(range(1, p.n + 1), t.tolist(), p.centers[:, 0].tolist(),
                    p.centers[:, 1].tolist(), p.radii.tolist(), p.stop.tolist())

@@ -633,11 +633,12 @@ def equilibrium_error(packing, res: FrameResult) -> float:
     big = max(float(np.abs(f).max(initial=0.0)), float(np.abs(R).max(initial=0.0)))
     if not math.isfinite(big):
         return math.nan
-    if big > 0:
-        s = math.ldexp(1.0, -math.frexp(big)[1])  # exact: a power of two
-        f, R = f * s, R * s
+    s = math.ldexp(1.0, -math.frexp(big)[1]) if big > 0 else 1.0  # exact: a power of two
+    f, R = f * s, R * s
     fx, fy = f[:, 0].sum() + R[:, 0].sum(), f[:, 1].sum() + R[:, 1].sum()
     terms = [c[:, 0] * f[:, 1], -c[:, 1] * f[:, 0], point[:, 0] * R[:, 1], -point[:, 1] * R[:, 0]]
+    if getattr(packing, "periodic", False):
+        terms.append(_seam_moments(packing, res) * s)
     if d == 3:
         terms += [f[:, 2], R[:, 2]]
     moment = sum(float(t.sum()) for t in terms)
@@ -647,6 +648,21 @@ def equilibrium_error(packing, res: FrameResult) -> float:
         return 0.0
     return float(max(math.hypot(fx, fy) / scale_f if scale_f > 0 else 0.0,
                      abs(moment) / scale_m if scale_m > 0 else 0.0))
+
+
+def _seam_moments(packing, res) -> np.ndarray:
+    """Periodic: the moment, about any point, of the members that cross the seam. A member
+    from disk i to the image of j s periods over (x_j + s W) puts its end force F on j at x_j,
+    not at the image: the loads' moment is then balanced by s W F_y, not by zero."""
+    i, j = res.i, res.j
+    disk = j >= 0
+    jj = np.where(disk, j, 0)
+    dx = packing.centers[jj, 0] - packing.centers[i, 0]
+    s = np.where(disk, -np.round(dx / packing.width), 0.0)  # x_j + s W: the image j touches
+    d = np.column_stack([dx + s * packing.width, packing.centers[jj, 1] - packing.centers[i, 1]])
+    n = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), np.finfo(float).tiny)[:, None]
+    fy = n[:, 1] * res.N + n[:, 0] * res.V  # the member end force at j, y component
+    return np.where(s != 0, s * packing.width * fy, 0.0)
 
 
 def _support_normal(j):

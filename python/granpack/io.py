@@ -20,6 +20,7 @@ The raw parsers (``lammps_data_arrays``, ``lammps_dump_frames``, ``xyz_frames``,
 """
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -208,8 +209,8 @@ def lammps_data_arrays(path) -> dict:
     return out
 
 
-def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, cohesion=0.0,
-                     gs=1.0, contact_tol=1e-9) -> Packing:
+def read_lammps_data(path, *, width=None, floor=None, walls=None, theta=0.0, cohesion=0.0,
+                     gs=1.0, contact_tol=1e-9, periodic=None) -> Packing:
     """A Packing from a LAMMPS data file (``atom_style sphere``).
 
     x is measured from xlo, y from ylo (or ``floor``), the width is xhi - xlo (or ``width``);
@@ -256,9 +257,12 @@ def read_lammps_data(path, *, width=None, floor=None, walls=True, theta=0.0, coh
     pos, box = d["positions"], d["box"]
     _planar(path, [(ln, None) for ln in d["rows"]], pos[:, 2], None,
             max(1.0, float(np.abs(pos[:, :2]).max(initial=0.0))))
+    if periodic is None:  # a data file holds no boundary: granpack's own says in its header
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            periodic = '"periodic": true' in fh.readline()
     return _packing(path, pos[:, 0], pos[:, 1], d["diameter"] / 2, box["xlo"], box["xhi"],
                     box["ylo"], width, floor, walls, theta, cohesion, gs, contact_tol,
-                    "lammps data")
+                    "lammps data", bool(periodic))
 
 
 # -- LAMMPS dump -----------------------------------------------------------------------------------
@@ -335,14 +339,15 @@ def lammps_dump_frames(path) -> list[dict]:
         a = _table(path, rows, (len(names),), "ATOMS") if rows else np.zeros((0, len(names)))
         for c, name in enumerate(names):
             cols[name] = _ints(path, rows, c, f"column {name}") if name in ints else a[:, c]
-        frames.append({"timestep": step, "box": box, "columns": cols, "rows": rows})
+        frames.append({"timestep": step, "box": box, "columns": cols, "rows": rows,
+                       "periodic": bool(flags) and flags[0] == "pp"})
     if not frames:
         raise FileError(f"{path}: no frames (an empty dump?)")
     return frames
 
 
-def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, walls=True,
-                     theta=0.0, cohesion=0.0, gs=1.0, contact_tol=1e-9) -> Packing:
+def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, walls=None,
+                     theta=0.0, cohesion=0.0, gs=1.0, contact_tol=1e-9, periodic=None) -> Packing:
     """A Packing from one frame of a LAMMPS text dump.
 
     The dump is ``dump custom ... id x y radius``; ``diameter`` for radius, scaled ``xs ys``
@@ -415,7 +420,7 @@ def read_lammps_dump(path, step=-1, *, timestep=None, width=None, floor=None, wa
         _planar(path, rows, cols["z"][order], order, max(1.0, float(np.abs(xy[0]).max(initial=0))))
     return _packing(path, xy[0][order], xy[1][order], r[order], box["xlo"], box["xhi"],
                     box["ylo"], width, floor, walls, theta, cohesion, gs, contact_tol,
-                    "lammps dump")
+                    "lammps dump", f["periodic"] if periodic is None else periodic)
 
 
 # -- extended XYZ -----------------------------------------------------------------------------------
@@ -461,6 +466,8 @@ def xyz_frames(path) -> list[dict]:
                 lattice = np.array(m.group(1).split(), float).reshape(3, 3)
             except ValueError:
                 raise _fail(path, k + 2, f"Lattice={m.group(1)!r} is not nine numbers") from None
+        m = re.search(r'pbc="([^"]+)"', info)
+        periodic = bool(m) and m.group(1).split()[:1] == ["T"]
         m = re.search(r'Origin="([^"]+)"', info)
         try:
             origin = np.array(m.group(1).split(), float).reshape(3) if m else np.zeros(3)
@@ -487,14 +494,15 @@ def xyz_frames(path) -> list[dict]:
                 a = np.array([t for _, t in sub], dtype=str).reshape(n, w)
             cols[name] = a[:, 0] if w == 1 else a
             c += w
-        frames.append({"columns": cols, "lattice": lattice, "origin": origin, "rows": rows})
+        frames.append({"columns": cols, "lattice": lattice, "origin": origin, "rows": rows,
+                       "periodic": periodic})
     if not frames:
         raise FileError(f"{path}: no frames (an empty file?)")
     return frames
 
 
-def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, cohesion=0.0,
-             gs=1.0, contact_tol=1e-9) -> Packing:
+def read_xyz(path, frame=-1, *, width=None, floor=None, walls=None, theta=0.0, cohesion=0.0,
+             gs=1.0, contact_tol=1e-9, periodic=None) -> Packing:
     """A Packing from one frame of an extended XYZ file with ``pos`` and a ``radius`` column.
 
     x, y are measured from the ``Origin``; the width is the first ``Lattice`` vector's length
@@ -558,7 +566,8 @@ def read_xyz(path, frame=-1, *, width=None, floor=None, walls=True, theta=0.0, c
     xlo, ylo = float(f["origin"][0]), float(f["origin"][1])
     xhi = xlo + (float(np.linalg.norm(f["lattice"][0])) if f["lattice"] is not None else 0.0)
     return _packing(path, pos[:, 0], pos[:, 1], radius, xlo, xhi, ylo, width, floor, walls,
-                    theta, cohesion, gs, contact_tol, "xyz")
+                    theta, cohesion, gs, contact_tol, "xyz",
+                    f["periodic"] if periodic is None else periodic)
 
 
 # -- plain text -----------------------------------------------------------------------------------
@@ -588,8 +597,8 @@ def _text(path):
     return path, _table(path, rows, (4, 3), "a disk"), rows
 
 
-def read_text(path, *, width, floor=0.0, walls=True, theta=0.0, cohesion=0.0, gs=1.0,
-              contact_tol=1e-9) -> Packing:
+def read_text(path, *, width, floor=0.0, walls=None, theta=0.0, cohesion=0.0, gs=1.0,
+              contact_tol=1e-9, periodic=None) -> Packing:
     """A Packing from ``x y r`` or ``x y z r`` lines (YADE's ``ymport.text``, LIGGGHTS,
     MercuryDPM).
 
@@ -637,11 +646,11 @@ def read_text(path, *, width, floor=0.0, walls=True, theta=0.0, cohesion=0.0, gs
     if bad.size:
         raise _fail(path, rows[bad[0]][0], f"the radius must be > 0, got {float(a[bad[0], -1])!r}")
     return _packing(path, a[:, 0], a[:, 1], a[:, -1], 0.0, None, 0.0, width, floor, walls,
-                    theta, cohesion, gs, contact_tol, "text")
+                    theta, cohesion, gs, contact_tol, "text", bool(periodic))
 
 
 def _packing(path, x, y, r, xlo, xhi, ylo, width, floor, walls, theta, cohesion, gs,
-             contact_tol, fmt) -> Packing:
+             contact_tol, fmt, periodic=False) -> Packing:
     if width is None:
         width = xhi - xlo
     y0 = ylo if floor is None else floor
@@ -650,9 +659,17 @@ def _packing(path, x, y, r, xlo, xhi, ylo, width, floor, walls, theta, cohesion,
     except (TypeError, ValueError):
         raise ValueError(f"floor must be a number, got {floor!r}") from None
     centers = np.column_stack([np.asarray(x, float) - xlo, np.asarray(y, float) - y0])
+    if periodic and centers.size:  # a periodic code keeps atoms near the box, not in it
+        try:
+            w = float(width)
+        except (TypeError, ValueError):
+            w = math.nan
+        if w > 0 and math.isfinite(w):
+            centers[:, 0] = np.mod(centers[:, 0], w)
+            centers[centers[:, 0] >= w, 0] = 0.0
     try:
         return Packing.from_arrays(centers, np.asarray(r, float), width=width, walls=walls,
                                    theta=theta, cohesion=cohesion, gs=gs, contact_tol=contact_tol,
-                                   source=f"{fmt}: {path}")
+                                   source=f"{fmt}: {path}", periodic=bool(periodic))
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None

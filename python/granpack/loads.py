@@ -46,9 +46,17 @@ def exposed(packing, side: str, lo: float, hi: float, spacing: float | None = No
     if packing.n == 0 or hi <= lo:
         return np.zeros(0, np.int64), np.zeros(0)
     spacing = float(packing.radii.min()) / 4 if spacing is None else spacing
-    pos, hit, _ = first_hits(packing.centers, packing.radii, side, lo, hi, spacing)
+    c, r = packing.centers, packing.radii
+    if getattr(packing, "periodic", False):
+        if side != "top":
+            raise ValueError(f"side = {side!r}: a periodic packing has no sides to load")
+        # the images one period over shade the rays near the seams as the disks do
+        w = packing.width
+        c = np.concatenate([c, c + [w, 0.0], c - [w, 0.0]])
+        r = np.concatenate([r, r, r])
+    pos, hit, _ = first_hits(c, r, side, lo, hi, spacing)
     h = (hi - lo) / pos.size
-    ids, hits = np.unique(hit[hit >= 0], return_counts=True)
+    ids, hits = np.unique(hit[hit >= 0] % packing.n, return_counts=True)
     return ids, hits * h
 
 
@@ -100,7 +108,7 @@ class Surcharge(Load):
 
     def nodal(self, packing):
         q = _validate.real("q", self.q)
-        lo, hi = ((0.0, packing.width) if packing.walls else
+        lo, hi = ((0.0, packing.width) if packing.walls or packing.periodic else
                   (float((packing.centers[:, 0] - packing.radii).min()),
                    float((packing.centers[:, 0] + packing.radii).max())))
         ids, width = exposed(packing, "top", lo, hi)

@@ -76,7 +76,7 @@ def disk_rectangle_area(centers, radii, x0, x1, y0, y1) -> np.ndarray:
 def _x_extent(packing):
     if packing.n == 0:
         raise ValueError("the packing is empty: nothing to measure")
-    if packing.walls:
+    if packing.walls or packing.periodic:
         return 0.0, packing.width
     return (float((packing.centers[:, 0] - packing.radii).min()),
             float((packing.centers[:, 0] + packing.radii).max()))
@@ -118,8 +118,23 @@ def surface_profile(packing, spacing: float | None = None):
     if (hi - lo) / spacing > MAX_RAYS:
         raise ValueError(f"spacing = {spacing!r} needs {(hi - lo) / spacing:.3g} rays across "
                          f"[{lo!r}, {hi!r}]; at most {MAX_RAYS:.0e}: give a larger spacing")
-    x, _, y = first_hits(packing.centers, packing.radii, "top", lo, hi, spacing)
+    c, r = _images(packing, -1.0, packing.width + 1.0) if packing.periodic else (packing.centers, packing.radii)
+    x, _, y = first_hits(c, r, "top", lo, hi, spacing)
     return x, np.nan_to_num(y, nan=0.0)
+
+
+def _images(packing, x0, x1):
+    """Periodic: the disks and those of their images one period over that reach into
+    [x0, x1] (a window at most one period wide, starting in [0, width))."""
+    c, r, w = packing.centers, packing.radii, packing.width
+    parts_c, parts_r = [c], [r]
+    for k in (-1, 1, 2):
+        xs = c[:, 0] + k * w
+        m = (xs + r > x0) & (xs - r < x1)
+        if m.any():
+            parts_c.append(np.column_stack([xs[m], c[m, 1]]))
+            parts_r.append(r[m])
+    return np.concatenate(parts_c), np.concatenate(parts_r)
 
 
 def default_window(packing):
@@ -186,7 +201,9 @@ def void_ratio(packing, window=None) -> dict:
     ----------
     packing : Packing
     window : (x0, x1, y0, y1), optional
-        Default: ``default_window(packing)`` (``WINDOW_RULE``).
+        Default: ``default_window(packing)`` (``WINDOW_RULE``). In a periodic box it may span
+        the seam (x0 < 0 or x1 > width, or anywhere: x is taken modulo the period), at most one
+        period wide.
 
     Returns
     -------
@@ -213,7 +230,15 @@ def void_ratio(packing, window=None) -> dict:
     if window is None:
         window = default_window(packing)
     x0, x1, y0, y1 = check_window(window)
-    solid = float(disk_rectangle_area(packing.centers, packing.radii, x0, x1, y0, y1).sum())
+    if packing.periodic:  # the window may span the seam: measured on the images it covers
+        if x1 - x0 > packing.width:
+            raise ValueError(f"window {window!r} is wider than the period {packing.width!r}: it "
+                             "would count disks twice")
+        shift = math.floor(x0 / packing.width) * packing.width
+        c, r = _images(packing, x0 - shift, x1 - shift)
+        solid = float(disk_rectangle_area(c, r, x0 - shift, x1 - shift, y0, y1).sum())
+    else:
+        solid = float(disk_rectangle_area(packing.centers, packing.radii, x0, x1, y0, y1).sum())
     area = (x1 - x0) * (y1 - y0)
     if solid <= 0:
         raise ValueError(f"window {window!r} holds no solid")

@@ -88,7 +88,7 @@ class Packing:
         return self
 
     @classmethod
-    def from_arrays(cls, centers, radii, *, width, walls=True, periodic=False, theta=0.0,
+    def from_arrays(cls, centers, radii, *, width, walls=None, periodic=False, theta=0.0,
                     cohesion=0.0, gs=1.0, contact_tol=1e-9, source=None) -> "Packing":
         """A packing from coordinates alone: a DEM run, an image, a lattice.
 
@@ -102,9 +102,11 @@ class Packing:
             With the floor at y = 0 and, with ``walls``, the walls at x = 0 and x = width.
         radii : (N,) array_like of float
         width : float
-        walls : bool, default True
+        walls : bool, optional
+            Default True, unless periodic.
         periodic : bool, default False
-            ``periodic=True`` is not supported yet.
+            x has period ``width``: centres must lie in [0, width), radii below width / 4, and
+            disks touch across the seam under the minimum image.
         theta, cohesion, gs : float
             The scene, as for ``deposit``.
         contact_tol : float, default 1e-9
@@ -137,9 +139,7 @@ class Packing:
         >>> q.stop_counts()["external"]
         3
         """
-        if periodic is not False:
-            raise ValueError(f"periodic must be False (periodic boxes are not supported yet), "
-                             f"got {periodic!r}")
+        walls = side_walls(walls, periodic)
         contact_tol = _validate.real("contact_tol", contact_tol, lo=0, hi=1)
         if source is not None and not isinstance(source, str):
             raise ValueError(f"source must be a string or None, got {type(source).__name__}")
@@ -147,7 +147,17 @@ class Packing:
         c = _array("centers", centers, np.float64, 2, r.size)
         params = {"width": width, "walls": walls, "theta": theta, "cohesion": cohesion, "gs": gs,
                   "n": int(r.size), "source": source or "external", "contact_tol": contact_tol}
-        scene = check_scene(width, theta, cohesion, gs, walls)
+        scene = check_scene(width, theta, cohesion, gs, walls, periodic)
+        if periodic:
+            k = _validate.first_bad(~((c[:, 0] >= 0) & (c[:, 0] < scene["width"])))
+            if k is not None:
+                raise ValueError(f"Packing.from_arrays: centers[{k}, 0] = {float(c[k, 0])!r} is "
+                                 f"outside the period [0, width) = [0, {scene['width']!r}): wrap "
+                                 "the abscissae first (x % width)")
+            k = _validate.first_bad(~(4 * r < scene["width"]))
+            if k is not None:
+                raise ValueError(f"Packing.from_arrays: radii[{k}] = {float(r[k])!r} is not below "
+                                 f"a quarter of the period width = {scene['width']!r}")
         p = cls(c, r, np.full(r.size, EXTERNAL, np.int8), np.full((r.size, 2), NO_SUPPORT, np.int64),
                 dict(params, **scene))
         from .contacts import find, refuse_overlaps
@@ -159,6 +169,7 @@ class Packing:
     # -- scene -------------------------------------------------------------------------------
     width = property(lambda self: float(self.params["width"]))
     walls = property(lambda self: bool(self.params["walls"]))
+    periodic = property(lambda self: bool(self.params.get("periodic", False)))
     theta = property(lambda self: float(self.params["theta"]))
     cohesion = property(lambda self: float(self.params["cohesion"]))
     gs = property(lambda self: float(self.params["gs"]))
@@ -613,8 +624,10 @@ def _check_params(params) -> dict:
     if missing:
         raise ValueError(f"Packing: params lacks {', '.join(repr(k) for k in missing)}")
     try:
+        if params["walls"] is None:  # a stored scene names its walls
+            raise ValueError("walls must be True or False, got None")
         scene = check_scene(params["width"], params["theta"], params["cohesion"], params["gs"],
-                            params["walls"])
+                            params["walls"], params.get("periodic", False))
     except ValueError as e:
         raise ValueError(f"Packing: params: {e}") from None
     return dict(params, **scene)
@@ -631,16 +644,32 @@ def _jsonable(obj):
 
 
 # -- validation shared by deposit, pack and the oracle --------------------------------------
-def check_scene(width, theta, cohesion, gs, walls) -> dict:
+def side_walls(walls, periodic) -> bool:
+    """``walls`` as given, or (None) walls unless the box is periodic."""
+    if not isinstance(periodic, (bool, np.bool_)):
+        raise ValueError(f"periodic must be True or False, got {periodic!r}")
+    if walls is None:
+        return not periodic
     if not isinstance(walls, (bool, np.bool_)):
         raise ValueError(f"walls must be True or False, got {walls!r}")
-    return {
+    if walls and periodic:
+        raise ValueError("walls=True with periodic=True: a periodic box has no side walls (leave "
+                         "walls out)")
+    return bool(walls)
+
+
+def check_scene(width, theta, cohesion, gs, walls, periodic=False) -> dict:
+    walls = side_walls(walls, periodic)
+    scene = {
         "width": _validate.real("width", width, lo=0, lo_open=True),
         "theta": _validate.real("theta", theta, lo=0, hi=math.pi / 2, hi_open=True),
         "cohesion": _validate.real("cohesion", cohesion, lo=0),
         "gs": _validate.real("gs", gs, lo=0, lo_open=True),
-        "walls": bool(walls),
+        "walls": walls,
     }
+    if periodic:  # kept only when true: every other packing's params stay as they were
+        scene["periodic"] = True
+    return scene
 
 
 def check_drops(radii, x_drop, scene: dict, onto) -> tuple[np.ndarray, np.ndarray]:
@@ -655,6 +684,15 @@ def check_drops(radii, x_drop, scene: dict, onto) -> tuple[np.ndarray, np.ndarra
     if k is not None:
         raise ValueError(f"x_drop[{k}] must be finite, got {float(x[k])!r}")
     w = scene["width"]
+    if scene.get("periodic"):
+        k = _validate.first_bad(~(4 * r < w))
+        if k is not None:
+            raise ValueError(f"radii[{k}] = {float(r[k])!r} is not below a quarter of the period "
+                             f"width = {w!r} (a pair would touch through two images)")
+        k = _validate.first_bad(~((x >= 0) & (x < w)))
+        if k is not None:
+            raise ValueError(f"x_drop[{k}] = {float(x[k])!r} is outside the period [0, width) = "
+                             f"[0, {w!r})")
     if scene["walls"]:
         k = _validate.first_bad(2 * r > w)
         if k is not None:
@@ -666,9 +704,11 @@ def check_drops(radii, x_drop, scene: dict, onto) -> tuple[np.ndarray, np.ndarra
     if onto is not None:
         if not isinstance(onto, Packing):
             raise ValueError(f"onto must be a Packing or None, got {type(onto).__name__}")
-        if onto.width != w or onto.walls != scene["walls"]:
-            raise ValueError(f"onto has width={onto.width!r}, walls={onto.walls!r}; the new "
-                             f"deposit has width={w!r}, walls={scene['walls']!r}: they must match")
+        if onto.width != w or onto.walls != scene["walls"] or onto.periodic != bool(scene.get("periodic")):
+            raise ValueError(f"onto has width={onto.width!r}, walls={onto.walls!r}, periodic="
+                             f"{onto.periodic!r}; the new deposit has width={w!r}, walls="
+                             f"{scene['walls']!r}, periodic={bool(scene.get('periodic'))!r}: they "
+                             "must match")
     return r, x
 
 
@@ -712,8 +752,8 @@ def check_seed(seed):
     return int(seed)
 
 
-def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=True, onto=None,
-            progress=None) -> Packing:
+def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=None, onto=None,
+            progress=None, periodic=False) -> Packing:
     """Deposit disks of the given radii, dropped in order at abscissae ``x_drop`` (SPEC section 3).
 
     The result is a pure function of the inputs (bit for bit).
@@ -724,7 +764,7 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
         Positive, at most half the width.
     x_drop : (n,) array_like of float
         Drop abscissae, in [r, width - r] with walls; with ``walls=False`` the floor is
-        unbounded and ``x_drop`` may be any finite number.
+        unbounded and ``x_drop`` may be any finite number; periodic: in [0, width).
     width : float, default 1.0
         Box width (length), > 0; walls at x = 0 and x = width.
     theta : float, default 0.0
@@ -733,13 +773,18 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
         Cohesion C per contact (force, in units of disk weight Gs pi r^2), >= 0.
     gs : float, default 1.0
         Specific gravity Gs, > 0.
-    walls : bool, default True
-        False: an open floor without walls (for heaps), unbounded.
+    walls : bool, optional
+        True (the default, unless periodic): walls at x = 0 and x = width; False: an open
+        floor without walls (for heaps), unbounded.
     onto : Packing, optional
-        Continue on an existing Packing of the same width and walls (layered deposits): its
-        disks come first in the result and keep their indices.
+        Continue on an existing Packing of the same width, walls and period (layered
+        deposits): its disks come first in the result and keep their indices.
     progress : callable, optional
         Called with the number of disks placed so far every few thousand disks.
+    periodic : bool, default False
+        x has period ``width`` (no side walls): a disk near x = 0 touches disks near x = width,
+        falls and slides across the seam, and every centre is kept in [0, width). Radii must
+        be below width / 4.
 
     Returns
     -------
@@ -759,7 +804,7 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
     >>> p.stop.tolist()
     ['floor', 'floor', 'cradled']
     """
-    scene = check_scene(width, theta, cohesion, gs, walls)
+    scene = check_scene(width, theta, cohesion, gs, walls, periodic)
     r, x = check_drops(radii, x_drop, scene, onto)
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable (called with the disks placed) or None, "
@@ -768,7 +813,8 @@ def deposit(radii, x_drop, *, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, walls=
     check_disk_count("radii", r.size + base.n, per_disk=ENGINE_BYTES_PER_DISK)
     centers, radii_all, code, supports, _ = _core.deposit(
         r, x, scene["width"], scene["theta"], scene["cohesion"], scene["gs"], scene["walls"],
-        base.radii, base.centers, base.stop_code, base.supports, progress)
+        base.radii, base.centers, base.stop_code, base.supports, progress,
+        bool(scene.get("periodic")))
     return Packing._from_engine(centers, radii_all, code, supports, dict(scene, n=int(radii_all.size)))
 
 
@@ -777,12 +823,14 @@ def _empty(scene) -> Packing:
                    scene)
 
 
-def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, walls=True):
+def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, walls=True,
+         periodic=False):
     """The random inputs of ``pack``: (radii, x_drop, draws, gradation, r_max, window).
 
     One generator, ``numpy.random.default_rng(seed)``: first n uniforms for the sizes, then n for
     the drops. Disk k drops uniformly in ``[max(lo, r_k), min(hi, width - r_k)]`` where
-    ``(lo, hi)`` is ``drop_window`` (default the whole box); with walls off, in ``[lo, hi]``.
+    ``(lo, hi)`` is ``drop_window`` (default the whole box); with walls off, in ``[lo, hi]``;
+    periodic: at ``width * A`` (uniform in [0, width)).
     """
     n = _validate.integer("n", n, lo=0)
     check_disk_count("n", n, per_disk=PACK_BYTES_PER_DISK)
@@ -805,9 +853,18 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
             raise ValueError(f"drop_window must be a pair (lo, hi), got {drop_window!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ValueError(f"drop_window must be finite with lo <= hi, got {drop_window!r}")
+    if periodic and drop_window is not None:
+        raise ValueError(f"drop_window={drop_window!r} with periodic=True: a periodic box is "
+                         "dropped into over its whole period (leave drop_window out)")
+    if periodic and not 4 * r_max * g.quantile(1.0) < width:
+        raise ValueError(f"r_max = {r_max!r} is not below a quarter of the period width = "
+                         f"{width!r} (a pair would touch through two images)")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     radii, a_size = g.sample(n, rng, r_max)
     a_drop = rng.random(n)
+    if periodic:
+        x = width * a_drop
+        return radii, np.where(x < width, x, 0.0), np.column_stack([a_size, a_drop]), g, r_max, (0.0, width)
     if walls:
         if 2 * r_max * g.quantile(1.0) > width:
             raise ValueError(f"r_max = {r_max!r} is more than half the width {width!r}")
@@ -826,7 +883,7 @@ def draw(n, gradation, *, r_max=None, width=1.0, seed=None, drop_window=None, wa
 
 
 def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0, seed=None,
-         drop_window=None, walls=True, progress=None, settle=None) -> Packing:
+         drop_window=None, walls=None, progress=None, settle=None, periodic=False) -> Packing:
     """Pack n disks drawn from a gradation curve, then deposit them.
 
     One generator, ``numpy.random.default_rng(seed)``, draws the first n uniforms for the sizes
@@ -850,8 +907,9 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
         Cohesion C per contact (force, in units of disk weight Gs pi r^2), >= 0.
     gs : float, default 1.0
         Specific gravity Gs, > 0.
-    walls : bool, default True
-        False: an open floor without walls (for heaps), unbounded.
+    walls : bool, optional
+        True (the default, unless periodic): walls at x = 0 and x = width; False: an open
+        floor without walls (for heaps), unbounded.
     seed : int or numpy.random.Generator, optional
         A generator is used as is (it advances) and its state kept in ``params["rng_state"]``.
     drop_window : (lo, hi), optional
@@ -859,6 +917,9 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
         ``[max(lo, r_k), min(hi, width - r_k)]``; with walls off, in ``[lo, hi]``.
     progress : callable, optional
         As for ``deposit``.
+    periodic : bool, default False
+        x has period ``width`` (as ``deposit``); drops uniform in [0, width). No walls and no
+        ``drop_window`` with it.
     settle : {None, "locked", "free"}, default None
         Settle the deposit (``granpack.settle``, SPEC 7.2); None: the paper's packing. The
         record is ``packing.settle_record`` and its summary ``packing.params["settle"]``.
@@ -885,10 +946,11 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
     # a Generator: record its state before the draws, so the packing can be made again
     # (``numpy.random.Generator(PCG64()).bit_generator.state = params["rng_state"]``)
     rng_state = seed.bit_generator.state if isinstance(seed, np.random.Generator) else None
+    walls = side_walls(walls, periodic)
     radii, x, draws, g, r_max, window = draw(n, gradation, r_max=r_max, width=width, seed=seed,
-                                             drop_window=drop_window, walls=walls)
+                                             drop_window=drop_window, walls=walls, periodic=periodic)
     p = deposit(radii, x, width=width, theta=theta, cohesion=cohesion, gs=gs, walls=walls,
-                progress=progress)
+                progress=progress, periodic=periodic)
     p.params.update(gradation=g.name, r_max=r_max, seed=None if rng_state else seed,
                     drop_window=None if drop_window is None else list(window))
     if rng_state is not None:

@@ -69,13 +69,14 @@ def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | Non
     p = packing
     fig, ax = _frame_axes(p, width_in, title or f"{p.n} disks, theta = {p.theta:g} rad, C = {p.cohesion:g}")
     coll = _disks(ax, p, face=None, edge="k")
+    idx = coll.disk_index  # the disk each circle draws (periodic: images at the seams too)
     handles = []
     if color_by == "stop":
-        coll.set_facecolor([STOP_COLORS[s] for s in p.stop])
+        coll.set_facecolor([STOP_COLORS[s] for s in p.stop[idx]])
         handles = [Line2D([], [], marker="o", ls="", color=STOP_COLORS[s], markeredgecolor="k",
                           markeredgewidth=0.4, label=f"{s} ({c})") for s, c in p.stop_counts().items() if c]
     else:
-        coll.set_array(p.radii)
+        coll.set_array(p.radii[idx])
         coll.set_cmap("viridis")
         fig.colorbar(coll, ax=ax, label=f"radius ({LENGTH})", shrink=0.6)
     if window is not None:
@@ -94,17 +95,40 @@ def packing_figure(packing: Packing, *, color_by: str = "stop", title: str | Non
 
 
 def _disks(ax, p, face="0.92", edge="0.6"):
-    """All disks to scale as one collection (rasterised when large)."""
+    """All disks to scale as one collection (rasterised when large); in a periodic box a disk
+    across a seam is drawn at its image on the other side too (``coll.disk_index``: the disk
+    of each circle)."""
     from matplotlib.collections import EllipseCollection
 
-    d = 2 * p.radii
-    coll = EllipseCollection(d, d, np.zeros(p.n), units="xy", offsets=p.centers,
+    idx = np.arange(p.n)
+    c = p.centers
+    if getattr(p, "periodic", False):
+        x, r, w = c[:, 0], p.radii, p.width
+        left, right = np.flatnonzero(x - r < 0), np.flatnonzero(x + r > w)
+        idx = np.concatenate([idx, left, right])
+        c = np.concatenate([c, c[left] + [w, 0.0], c[right] - [w, 0.0]])
+    d = 2 * p.radii[idx]
+    coll = EllipseCollection(d, d, np.zeros(idx.size), units="xy", offsets=c,
                              offset_transform=ax.transData, edgecolors=edge,
                              linewidths=0.3 if p.n < 5000 else 0, rasterized=p.n > 2000)
     if face is not None:
         coll.set_facecolor(face)
+    coll.disk_index = idx
     ax.add_collection(coll)
     return coll
+
+
+def _seam_copies(p, segs, *per_segment):
+    """Periodic: a segment that leaves the box across a seam is drawn again one period over,
+    entering from the other side (the axes clip both at the box)."""
+    if not getattr(p, "periodic", False) or not len(segs):
+        return (segs,) + per_segment
+    xs = segs[:, :, 0]
+    out = (xs.max(axis=1) > p.width) | (xs.min(axis=1) < 0)
+    shift = np.where(xs.max(axis=1)[out] > p.width, -p.width, p.width)
+    copies = segs[out] + np.stack([shift, np.zeros_like(shift)], axis=1)[:, None, :]
+    more = tuple(np.concatenate([np.asarray(a), np.asarray(a)[out]]) for a in per_segment)
+    return (np.concatenate([segs, copies]),) + more
 
 
 def _frame_axes(p, width_in=6.0, title=""):
@@ -113,7 +137,8 @@ def _frame_axes(p, width_in=6.0, title=""):
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
 
-    x_lo, x_hi = (0.0, p.width) if p.walls or p.n == 0 else (
+    periodic = getattr(p, "periodic", False)
+    x_lo, x_hi = (0.0, p.width) if p.walls or periodic or p.n == 0 else (
         float((p.centers[:, 0] - p.radii).min()), float((p.centers[:, 0] + p.radii).max()))
     span = x_hi - x_lo
     top = max(p.height, 0.1 * span)
@@ -122,7 +147,7 @@ def _frame_axes(p, width_in=6.0, title=""):
     fig = Figure(figsize=(width_in, max(2.2, min(3 * width_in, 0.8 * width_in * aspect + 0.9))),
                  layout="constrained")
     ax = fig.add_subplot()
-    ax.set_xlim(x_lo - pad, x_hi + pad)
+    ax.set_xlim(*((x_lo, x_hi) if periodic else (x_lo - pad, x_hi + pad)))
     ax.set_ylim(-pad, top * 1.04)
     ax.set_aspect("equal")
     style = dict(fc="0.75", ec="k", lw=0.8, hatch="////", zorder=0)
@@ -130,6 +155,11 @@ def _frame_axes(p, width_in=6.0, title=""):
     if p.walls:
         for xw in (x_lo - pad, x_hi):
             ax.add_patch(Rectangle((xw, 0.0), pad, top * 1.04, **style))
+    if periodic:  # the seam, at both ends of the period: x = 0 is x = width
+        for xs in (x_lo, x_hi):
+            ax.axvline(xs, color="tab:purple", ls=":", lw=1.5, zorder=6)
+        ax.text(x_hi, top * 1.02, "periodic seam ", color="tab:purple", ha="right", va="top",
+                fontsize=7, zorder=6)
     ax.set_xlabel(f"x ({LENGTH})")
     ax.set_ylabel(f"y ({LENGTH})")
     ax.set_title(title, fontsize=10)
@@ -137,10 +167,13 @@ def _frame_axes(p, width_in=6.0, title=""):
 
 
 def _member_ends(p, r):
-    """Segments of every member: disk centre to disk centre, or to the support's contact point."""
+    """Segments of every member: disk centre to disk centre (periodic: to the image of j
+    nearest i), or to the support's contact point."""
     start = p.centers[r.i]
     disk = r.j >= 0
     end = np.where(disk[:, None], p.centers[np.where(disk, r.j, 0)], 0.0)
+    if getattr(p, "periodic", False):
+        end[:, 0] -= np.where(disk, p.width * np.round((end[:, 0] - start[:, 0]) / p.width), 0.0)
     normal = np.zeros((r.i.size, 2))
     for jid, n in ((-1, (0.0, -1.0)), (-2, (-1.0, 0.0)), (-3, (1.0, 0.0))):
         normal[r.j == jid] = n
@@ -215,14 +248,14 @@ def force_network_figure(packing, result, *, quantity: str = "N", threshold: flo
     fig, ax = _frame_axes(p, width_in=7.0, title=f"{title or label}\n({drawn})")
     _disks(ax, p)
     width = lambda m: 0.3 + 3.5 * m / big  # noqa: E731  (points; 0.3 for a zero force)
-    segs = np.stack([start[keep], end[keep]], axis=1)
-    positive = value[keep] > 0
+    segs, lw, positive = _seam_copies(p, np.stack([start[keep], end[keep]], axis=1),
+                                      mag[keep], value[keep] > 0)
     col_pos, col_neg = (TENSION, COMPRESSION) if quantity == "N" else (SHEAR_POS, SHEAR_NEG)
     colors = np.where(positive[:, None], np.array([_rgba(col_pos)]), np.array([_rgba(col_neg)]))
     dashed_if_positive = quantity == "N"  # tension dashed; for shear the negative sign dashed
     styles = ["--" if (t == dashed_if_positive) else "-" for t in positive]
     if big > 0:
-        ax.add_collection(LineCollection(segs, linewidths=width(mag[keep]), colors=colors,
+        ax.add_collection(LineCollection(segs, linewidths=width(lw), colors=colors,
                                          linestyles=styles, capstyle="butt", zorder=3))
     if quantity == "N":
         sign = [Line2D([], [], color=COMPRESSION, lw=2, label="compression (N < 0)"),
@@ -272,8 +305,10 @@ def rigid_network_figure(packing, result, *, threshold: float = 0.02, title: str
     p, r = packing, result
     start = p.centers[r.i]
     disk = r.j >= 0
-    end = np.where(disk[:, None], p.centers[np.where(disk, r.j, 0)], 0.0)
-    end[~disk] = start[~disk] + p.radii[r.i[~disk], None] * r.normal[~disk]
+    # along the contact normal (periodic: towards the nearest image): centre to centre, or to
+    # the contact point at the floor and walls
+    reach = p.radii[r.i] + np.where(disk, p.radii[np.where(disk, r.j, 0)], 0.0)
+    end = start + reach[:, None] * r.normal
     big = r.N.max(initial=0.0)
     keep = r.N >= threshold * big if big > 0 else np.zeros(r.N.size, bool)
     state = "stable" if r.stable else f"unbalanced {r.unbalanced:.3g}"
@@ -281,8 +316,8 @@ def rigid_network_figure(packing, result, *, threshold: float = 0.02, title: str
                           f"{keep.sum()} of {r.N.size} contacts drawn)")
     _disks(ax, p)
     width = lambda n: 0.3 + 3.5 * n / big  # noqa: E731
-    ax.add_collection(LineCollection(np.stack([start[keep], end[keep]], axis=1),
-                                     linewidths=width(r.N[keep]) if big > 0 else [],
+    segs, forces = _seam_copies(p, np.stack([start[keep], end[keep]], axis=1), r.N[keep])
+    ax.add_collection(LineCollection(segs, linewidths=width(forces) if big > 0 else [],
                                      colors=[(0.55, 0.05, 0.05, 1)], capstyle="butt"))
     if r.unstable.size:
         ax.plot(*p.centers[r.unstable].T, "x", color="tab:blue", ms=3, label="unstable")

@@ -55,7 +55,8 @@ _TOP = {"name": str, "title": str, "pack": dict, "measure": dict, "frame": dict,
         "export": dict, "settle": dict}
 _SETTLE = {"rotation": str, "max_rounds": int, "max_steps": int}
 _PACK = {"n": int, "gradation": (str, dict), "r_max": float, "width": float, "theta": float,
-         "cohesion": float, "gs": float, "seed": int, "walls": bool, "drop_window": list}
+         "cohesion": float, "gs": float, "seed": int, "walls": bool, "drop_window": list,
+         "periodic": bool}
 _MEASURE = {"window": list, "bins": int, "repose": bool}
 _FRAME = {"G": float, "nu": float, "P": float, "loads": (str, list), "vertical": float,
           "horizontal": float, "supports": str, "model": str, "ordering": str}
@@ -276,7 +277,13 @@ def _names(value, allowed, key: str, source: str) -> list:
 
 def _fits(pack: dict, g: Gradation, source: str) -> None:
     """The largest disk must fit in the box; say where r_max came from when it is the preset's."""
-    if not pack.get("walls", True):
+    periodic = pack.get("periodic", False)
+    for key in ("walls", "drop_window"):
+        if periodic and key in pack and (key != "walls" or pack[key]):
+            raise ValueError(f"scene {source}: pack.periodic = true with pack.{key}: a periodic "
+                             f"box has no side walls and is dropped into over its whole period "
+                             f"(leave pack.{key} out)")
+    if not periodic and not pack.get("walls", True):
         return
     width = pack.get("width", 1.0)
     r_max = pack.get("r_max", g.r_max)
@@ -284,7 +291,10 @@ def _fits(pack: dict, g: Gradation, source: str) -> None:
         raise ValueError(f"scene {source}: pack.r_max must be given for gradation {g.name!r} "
                          "(it has no r_max of its own)")
     biggest = float(r_max * g.quantile(1.0))
-    if 2 * biggest > width:
+    if periodic and not 4 * biggest < width:
+        raise ValueError(f"scene {source}: pack.r_max = {r_max!r} makes disks of radius "
+                         f"{biggest!r}, not below a quarter of the period pack.width = {width!r}")
+    if not periodic and 2 * biggest > width:
         origin = "" if "r_max" in pack else f" (from preset {g.name!r}: pack.r_max is not set)"
         raise ValueError(f"scene {source}: pack.r_max = {r_max!r}{origin} makes disks of radius "
                          f"{biggest!r}, more than half of pack.width = {width!r} length units")
@@ -293,14 +303,15 @@ def _fits(pack: dict, g: Gradation, source: str) -> None:
 def _export(table: dict, source: str) -> dict:
     _check(table, _EXPORT, "export.", source)
     to = _names(table.get("to", []), EXPORTS, "export.to", source)
-    types = table.get("types", "size")
-    ok = (types in ("size", "stop") if isinstance(types, str) else
+    types = table.get("types", "auto")
+    ok = (types in ("auto", "size", "stop") if isinstance(types, str) else
           types >= 1 if isinstance(types, int) else
           len(types) >= 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in types)
           and all(a < b for a, b in zip(types, types[1:])))
     if not ok:
-        raise ValueError(f"scene {source}: export.types = {types!r} must be 'size', 'stop', a "
-                         "number of size classes >= 1 or increasing diameter edges (length units)")
+        raise ValueError(f"scene {source}: export.types = {types!r} must be 'auto', 'size', "
+                         "'stop', a number of size classes >= 1 or increasing diameter edges "
+                         "(length units)")
     mass = table.get("mass", "disk")
     if mass not in ("disk", "sphere"):
         raise ValueError(f"scene {source}: export.mass = {mass!r} must be 'disk' or 'sphere'")
@@ -447,6 +458,8 @@ gs = 1.0                       # specific gravity Gs, > 0
 seed = 0                       # random seed: the same seed gives the same packing, bit for bit
 walls = true                   # false: an open floor (for heaps)
 drop_window = [0.0, 1.0]       # drop abscissae range [lo, hi] (length); default: the whole box
+periodic = false               # true: x has period width, no side walls (leave out walls and
+                               #   drop_window), radii below width / 4
 
 [measure]                      # measure.json: void ratio, coordination, fabric, surface
 window = [0.0, 1.0, 0.0, 0.5]  # [x0, x1, y0, y1] (length); default: full width x
@@ -481,7 +494,8 @@ window = true                  # draw the measuring window on packing figures
 
 [export]                       # files for other codes (granpack.export)
 to = ["lammps", "vtk", "xyz", "yade"]  # packing.data, packing.vtu, packing.xyz, packing.txt
-types = "size"                 # LAMMPS atom types: "size" (one per diameter), "stop", a number
-                               #   of size classes, or a list of diameter edges
+types = "auto"                 # LAMMPS atom types: "auto" (one per diameter up to 10 diameters,
+                               #   else 10 size classes), "size" (one per diameter), "stop", a
+                               #   number of size classes, or a list of diameter edges
 mass = "disk"                  # LAMMPS mass: "disk" (Gs pi r^2) or "sphere" (Gs 4/3 pi r^3)
 """

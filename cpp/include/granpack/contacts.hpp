@@ -20,7 +20,9 @@ struct ContactList {
 // the rule deposition's ties are kept within (limits.hpp), so with rel_tol = kTouchRel every
 // support a disk recorded is a contact. Ordered by i, then boundaries (floor, left, right)
 // before disks, then j. Inputs outside the numerical limits are std::invalid_argument.
+// periodic: x has period width (centres in [0, width), radii below width / 4); a pair across
+// the seam is found under the minimum image, its normal and gap from the nearest image of j.
 ContactList find_contacts(const double* centres, const double* radii, size_t n, double width,
-                          bool walls, double rel_tol);
+                          bool walls, double rel_tol, bool periodic = false);
 
 }  // namespace granpack

@@ -29,7 +29,14 @@ struct DepositionParams {
   double cohesion = 0.0;  // force per contact, >= 0
   double gs = 1.0;        // specific gravity, > 0
   bool walls = true;
+  // Periodic in x with period width (walls off): centres are kept in [0, width), and a disk
+  // near a seam is held in the spatial index by its images too (SPEC 7, periodic boxes).
+  bool periodic = false;
 };
+
+// A periodic box's scene scale (ties, the resolution limit): every image the engine computes
+// with lies within 2.5 widths of the origin.
+constexpr double kPeriodicExtent = 3.0;
 
 struct Placement {
   Vec2 centre;
@@ -76,17 +83,26 @@ class Deposition {
 
  private:
   struct Candidate {
-    double key;   // height (fall) or slide angle
-    int rank;     // floor 0 < wall 1 < disk 2 < equator 3
+    double key;     // height (fall) or slide angle
+    int rank;       // floor 0 < wall 1 < disk 2 < equator 3
     int64_t id;
+    int image = 0;  // periodic: the image of disk id met (its centre shifted image widths)
   };
   struct Disk {
     double x, y, r;
   };
   Candidate fall(double r, Vec2& pos, int64_t exclude, double tau) const;
-  Candidate slide(double r, Vec2 pos, int64_t on, double a0, double tau, double& a_event) const;
+  Candidate slide(double r, Vec2 pos, int64_t on, int on_image, double a0, double tau,
+                  double& a_event) const;
   bool stable_on(double r, double u, double v) const;
-  Vec2 centre(int64_t i) const { return {disks_[i].x, disks_[i].y}; }
+  // The centre of disk i's image `image` widths to the right (0: the disk itself).
+  Vec2 centre(int64_t i, int image = 0) const {
+    return {image == 0 ? disks_[i].x : disks_[i].x + image * p_.width, disks_[i].y};
+  }
+  // Periodic: moves a centre that has left [0, width) back by one period, and the image of
+  // the disk it rests on with it.
+  void wrap(Vec2& pos, int& on_image) const;
+  void insert_images(int32_t id, double x, double y, double r);
 
   DepositionParams p_;
   double tan_theta_;
@@ -96,6 +112,7 @@ class Deposition {
   std::vector<int64_t> supports_;
   double top_ = 0.0;  // highest disk top so far
   double extent_;     // scene_extent of the placed disks (the width, with walls)
+  double ghost_ = 0.0;  // periodic: disks within this of a seam are held by their images too
   mutable std::vector<Candidate> fall_buf_, slide_buf_;  // reused: no allocation per event
   mutable std::vector<std::pair<int64_t, const GridColumn*>> held_;
   mutable std::vector<DiskGrid::Visited> visited_;       // cells a slide's sub-arcs covered

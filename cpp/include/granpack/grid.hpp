@@ -18,6 +18,7 @@ namespace granpack {
 struct GridItem {
   double x, y, r;
   int32_t id;
+  int32_t image = 0;  // periodic boxes: this copy lies image periods to the right of the disk
 };
 
 struct GridColumn {
@@ -90,7 +91,7 @@ class DiskGrid {
   // octave's grid, since scanning a sparse grid of small cells costs more than it saves.
   DiskGrid(double r_big, double x_lo, double x_hi, const double* radii = nullptr, size_t n = 0);
 
-  void insert(int32_t id, double x, double y, double r);
+  void insert(int32_t id, double x, double y, double r, int32_t image = 0);
   // Inserts disks 0..n-1 (centres interleaved x, y) into an empty grid: in the given order while
   // that is cheap (a packing listed as it was deposited), else -- a shuffled list would move
   // O(column) disks per insert -- cleared and inserted again in order of height.

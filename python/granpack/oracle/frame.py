@@ -55,9 +55,12 @@ def contacts(packing, rel_tol=1e-9):
         if packing.walls and packing.width - c[a, 0] - r[a] <= rel_tol * r[a]:
             out.append((a, RIGHT_WALL, (1.0, 0.0)))
         for b in range(a + 1, packing.n):
-            d = math.dist(c[a], c[b])
+            dx, dy = c[b, 0] - c[a, 0], c[b, 1] - c[a, 1]
+            if packing.params.get("periodic"):  # the nearest image of b
+                dx -= packing.width * round(dx / packing.width)
+            d = math.hypot(dx, dy)
             if d - (r[a] + r[b]) <= rel_tol * (r[a] + r[b]):
-                out.append((a, b, tuple((c[b] - c[a]) / d)))
+                out.append((a, b, (dx / d, dy / d)))
     return out
 
 
@@ -83,6 +86,8 @@ def tributary(packing, side, lo, hi):
         for k in range(packing.n):
             across, along = (c[k, 0], c[k, 1]) if side == "top" else (c[k, 1], c[k, 0])
             off = t - across
+            if side == "top" and packing.params.get("periodic"):  # the nearest image of k
+                off -= packing.width * round(off / packing.width)
             if abs(off) > r[k]:
                 continue
             half = math.sqrt(max(r[k] ** 2 - off**2, 0.0))
@@ -136,7 +141,7 @@ class _Weight:
 
 def _surcharge(packing, q, f):
     c, r = packing.centers, packing.radii
-    if packing.walls:
+    if packing.walls or packing.params.get("periodic"):
         lo, hi = 0.0, packing.width
     else:
         lo, hi = min(c[:, 0] - r), max(c[:, 0] + r)
@@ -268,11 +273,11 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", r
         reactions=reactions, support_member=np.array(sup, np.int64),
         residual=float(resid / np.abs(f).max()), backward_error=float(
             resid / (np.abs(Kg).sum(1).max() * np.abs(u).max() + np.abs(f).max())),
-        equilibrium_error=_imbalance(packing, nodes, f_all, members, sup, reactions, d),
+        equilibrium_error=_imbalance(packing, nodes, f_all, members, sup, reactions, d, N, V),
         excluded=np.array(sorted(removed), np.int64))
 
 
-def _imbalance(packing, nodes, f, members, sup, reactions, d):
+def _imbalance(packing, nodes, f, members, sup, reactions, d, N, V):
     """max(|sum of forces|, |sum of moments about the origin|) over the load's own magnitude:
     the applied loads on kept disks and the support forces at the contact points."""
     where = {FLOOR: (0.0, -1.0), LEFT_WALL: (-1.0, 0.0), RIGHT_WALL: (1.0, 0.0)}
@@ -292,6 +297,19 @@ def _imbalance(packing, nodes, f, members, sup, reactions, d):
         Fx, Fy = Fx + R[0], Fy + R[1]
         M += x * R[1] - y * R[0] + (R[2] if d == 3 else 0.0)
         moment_size += abs(x * R[1]) + abs(y * R[0]) + (abs(R[2]) if d == 3 else 0.0)
+    if packing.params.get("periodic"):
+        # a member to an image of j carries its force to j one period away from that image
+        w = packing.width
+        for m, n_, v_ in zip(members, N, V):
+            if m["j"] < 0:
+                continue
+            dx = packing.centers[m["j"], 0] - packing.centers[m["i"], 0]
+            shift = -round(dx / w)
+            if shift:
+                # the force the member's end exerts at j, in global axes: N along, V across
+                f_y = m["n"][1] * n_ + m["n"][0] * v_
+                M += shift * w * f_y
+                moment_size += abs(shift * w * f_y)
     if size == 0:
         return 0.0
     return max(math.hypot(Fx, Fy) / size, abs(M) / moment_size if moment_size else 0.0)

@@ -11,9 +11,9 @@ import math
 import numpy as np
 
 
-def contacts(centers, radii, width, walls, tol=1e-9):
+def contacts(centers, radii, width, walls, tol=1e-9, periodic=False):
     """All touching pairs by brute force: (i, j, nx, ny) with j a disk, or "floor", "left",
-    "right"; the normal points from disk i towards j."""
+    "right"; the normal points from disk i towards j (its nearest image, with a period)."""
     out = []
     n = len(radii)
     for a in range(n):
@@ -26,6 +26,8 @@ def contacts(centers, radii, width, walls, tol=1e-9):
             out.append((a, "right", 1.0, 0.0))
         for b in range(a + 1, n):
             dx, dy = float(centers[b][0]) - xa, float(centers[b][1]) - ya
+            if periodic:
+                dx -= width * round(dx / width)
             d = math.hypot(dx, dy)
             s = ra + float(radii[b])
             if d - s <= tol * s and d > 0:
@@ -40,7 +42,8 @@ def check(packing, rotation="locked"):
 
     centers, radii = np.asarray(packing.centers), np.asarray(packing.radii)
     n = len(radii)
-    cl = contacts(centers, radii, packing.width, packing.walls)
+    cl = contacts(centers, radii, packing.width, packing.walls,
+                  periodic=bool(getattr(packing, "periodic", False)))
     m = len(cl)
     mu = math.tan(packing.theta)
     coh = packing.cohesion
