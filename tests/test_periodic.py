@@ -259,6 +259,12 @@ def test_files_export_and_figures_keep_the_period(periodic, tmp_path):
     x = export.xyz(p, tmp_path / "p.xyz")
     assert 'pbc="T F F"' in x.read_text().splitlines()[1]
     assert io.read_xyz(x, theta=p.theta).periodic
+    import meshio
+    from granpack import frame
+
+    m = meshio.read(export.vtk(p, tmp_path / "p.vtu", frame=frame.analyze(p, G=1e5, nu=0.3, P=0.01)))
+    ends = m.points[m.cells_dict["line"], :2]
+    assert np.hypot(*(ends[:, 1] - ends[:, 0]).T).max() <= 2 * p.radii.max() * (1 + 1e-9)  # no line across the box
     fig = plot.packing_figure(p)
     coll = fig.axes[0].collections[0]
     assert len(coll.get_offsets()) > p.n  # the images across the seam are drawn too
@@ -280,3 +286,19 @@ def test_scene_key_periodic(tmp_path):
         f.write_text(f'[pack]\nn = 20\ngradation = "S"\nperiodic = true\n{bad}\n')
         with pytest.raises(ValueError, match=match):
             scene.load(f)
+
+
+@pytest.mark.parametrize("gradation,theta,cohesion,rotation", [
+    ("S", 0.4, 0.0, "free"), ("G", 0.4, 0.0, "locked"), ("S", 0.0, 0.0, "free"),
+    ("M", 0.2, 0.001, "free"), ("G", 0.0, 0.0, "locked")])
+def test_settle_ends_stable_in_a_periodic_box(gradation, theta, cohesion, rotation):
+    from granpack import stability
+
+    r_max = {"S": 0.03, "G": 0.04, "M": 0.06}[gradation]
+    p = granpack.pack(250, gradation, r_max=r_max, theta=theta, cohesion=cohesion, seed=3,
+                      periodic=True)
+    s, record = granpack.settle(p, rotation=rotation, time_limit=300)
+    assert record.converged and record.stop_reason == "stable"
+    assert s.periodic and stability.check(s, rotation=rotation).stable
+    check_periodic_invariants(s)
+    assert s.height < p.height

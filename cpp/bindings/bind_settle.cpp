@@ -38,13 +38,13 @@ py::tuple refall(const In<double>& centers, const In<double>& radii, const In<in
                  const In<int64_t>& supports, double width, double theta, double cohesion,
                  double gs, bool walls, const In<int64_t>& order, const In<uint8_t>& frictionless,
                  const py::object& progress, const py::object& slide,
-                 const py::object& pivot) {
+                 const py::object& pivot, bool periodic) {
   if (order.size() != frictionless.size())
     throw std::invalid_argument("order and frictionless must have the same length");
   const In<int8_t> dirs = directions("slide", slide, order.size());
   const In<int8_t> turns = directions("pivot", pivot, order.size());
   granpack::PackingArrays p = packing_arrays(centers, radii, stop, supports);
-  const granpack::DepositionParams params{width, theta, cohesion, gs, walls};
+  const granpack::DepositionParams params{width, theta, cohesion, gs, walls, periodic};
   ProgressHook hook(progress);
   granpack::RefallResult res;
   {
@@ -67,7 +67,7 @@ void bind_settle(py::module_& m) {
         py::arg("supports"), py::arg("width"), py::arg("theta"), py::arg("cohesion"),
         py::arg("gs"), py::arg("walls"), py::arg("order"), py::arg("frictionless"),
         py::arg("progress") = py::none(), py::arg("slide") = py::none(),
-        py::arg("pivot") = py::none(),
+        py::arg("pivot") = py::none(), py::arg("periodic") = false,
         "Re-place the disks `order` in that order, each falling from its current centre with "
         "all others fixed; slide (-1, 0, +1 per disk of `order`, optional): a floor disk first "
         "slides along the floor that way; pivot (the same, optional): a disk pivots over its disk "

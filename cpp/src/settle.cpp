@@ -26,6 +26,9 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     if (!std::isfinite(x) || !std::isfinite(y) || !(r > 0.0) || !std::isfinite(r))
       throw std::invalid_argument("disk " + std::to_string(i) + ": centre and radius must be "
                                   "finite and the radius positive");
+    if (params.periodic && !(x >= 0.0 && x < params.width))
+      throw std::invalid_argument("disk " + std::to_string(i) + " at x = " + std::to_string(x) +
+                                  " is outside the period [0, width)");
     if (y < slack || (params.walls && (x < slack || x > params.width - slack)))
       throw std::invalid_argument("disk " + std::to_string(i) + " at (" + std::to_string(x) + ", " +
                                   std::to_string(y) + ") with radius " + std::to_string(r) +
@@ -50,7 +53,8 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
   out.stop = packing.stop;
   out.supports = packing.supports;
   if (k == 0) return out;
-  double r_big = 0.0, x_lo = 0.0, x_hi = params.width, scale = params.walls ? params.width : 0.0;
+  double r_big = 0.0, x_lo = 0.0, x_hi = params.width,
+         scale = params.walls ? params.width : params.periodic ? kPeriodicExtent * params.width : 0.0;
   for (size_t i = 0; i < n; ++i) {
     r_big = std::max(r_big, packing.radii[i]);
     x_lo = std::min(x_lo, packing.centres[2 * i] - packing.radii[i]);
@@ -58,7 +62,27 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     scale = std::max(scale, scene_extent(0.0, packing.centres[2 * i], packing.centres[2 * i + 1],
                                          packing.radii[i]));
   }
+  if (params.periodic) {  // the images our own indexes hold
+    x_lo = -6.0 * r_big;
+    x_hi = params.width + 6.0 * r_big;
+  }
   Deposition dep(params, r_big, x_lo, x_hi, packing.radii.data(), n);
+  // Periodic: a disk near a seam is held in our indexes by its images one period over too,
+  // and every query below reads positions off the items (an image's own x).
+  const double w = params.width, near_seam = 6.0 * r_big;
+  auto insert = [&](DiskGrid& g, int64_t id, double x, double y) {
+    g.insert(static_cast<int32_t>(id), x, y, packing.radii[id]);
+    if (!params.periodic) return;
+    if (x < near_seam) g.insert(static_cast<int32_t>(id), x + w, y, packing.radii[id], 1);
+    if (x > w - near_seam) g.insert(static_cast<int32_t>(id), x - w, y, packing.radii[id], -1);
+  };
+  // Periodic: x back into [0, width).
+  auto wrap = [&](double x) {
+    if (!params.periodic) return x;
+    if (x >= w) x -= w;
+    if (x < 0.0) x += w;
+    return x >= w ? 0.0 : x;
+  };
   // Our own index of the disks the engine holds (by original id, at their current centres):
   // a released disk whose centre a disk re-placed before it now covers is first lifted
   // straight up to the lowest height where it overlaps nothing, and falls from there.
@@ -70,12 +94,12 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     const double x = c[2 * id], tol = 1e-12 * (r_big + std::fabs(y));
     for (bool moved = true; moved;) {
       moved = false;
-      held.visit_box(x - r[id], x + r[id], y - r[id], y + r[id], [&](int32_t b) {
-        const double reach = r[id] + r[b], dx = x - c[2 * b];
+      held.visit_items(x - r[id], x + r[id], y - r[id], y + r[id], [&](const GridItem& b) {
+        const double reach = r[id] + b.r, dx = x - b.x;
         if (std::fabs(dx) >= reach) return;
-        const double dy = y - c[2 * b + 1];
+        const double dy = y - b.y;
         if (dx * dx + dy * dy >= reach * reach * (1.0 - tol)) return;
-        y = c[2 * b + 1] + std::sqrt(reach * reach - dx * dx);  // just on top of b
+        y = b.y + std::sqrt(reach * reach - dx * dx);  // just on top of b
         moved = true;
       });
     }
@@ -91,13 +115,13 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
   if (slide)
     for (size_t q = 0; q < k; ++q)
       if (on_floor(order[q]))
-        waiting.insert(static_cast<int32_t>(order[q]), c[2 * order[q]], c[2 * order[q] + 1], r[order[q]]);
+        insert(waiting, order[q], c[2 * order[q]], c[2 * order[q] + 1]);
   std::vector<DiskGrid::Visited> seen_held, seen_waiting;
   // Where disk id, on the floor, stops sliding in direction s (see settle.hpp).
   auto slide_to = [&](int64_t id, int s) {
     const double x = c[2 * id], y = r[id], ri = r[id];
     const double wall = s > 0 ? params.width - ri : ri;
-    const double run = params.walls ? s * (wall - x) : 2.0 * kOpenSlide * ri;
+    const double run = params.walls ? s * (wall - x) : 2.0 * kOpenSlide * ri;  // periodic: open
     if (!(run > 0.0)) return x;
     double best = run;
     auto meet = [&](const GridItem& d) {
@@ -122,7 +146,7 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
       if (best <= go || go >= run) break;
     }
     if (params.walls && best == run) return wall;  // exactly against it
-    return best > 0.0 ? x + s * best : x;
+    return best > 0.0 ? wrap(x + s * best) : x;
   };
   // Disk id pivots over its disk support on side s (see settle.hpp): returns whether it did
   // (its centre c is then the end of the turn). The turn is the arc of radius R = r_id + r_b
@@ -135,11 +159,15 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     for (int t = 0; t < 2; ++t) {
       const int64_t cand = out.supports[2 * id + t];
       // (one straight below counts: from the top, the fall would leave it there)
-      if (cand >= 0 && s * (c[2 * cand] - c[2 * id]) > -1e-9 * (r[id] + r[cand])) b = cand, ++found;
+      double dxc = cand >= 0 ? c[2 * cand] - c[2 * id] : 0.0;
+      if (params.periodic) dxc -= w * std::round(dxc / w);
+      if (cand >= 0 && s * dxc > -1e-9 * (r[id] + r[cand])) b = cand, ++found;
     }
     // None on that side, two (no cradle to leave), or one not held where it is.
     if (found != 1 || (released[b] && !placed[b])) return false;
-    const double bx = c[2 * b], by = c[2 * b + 1], R = r[id] + r[b];
+    double bx = c[2 * b];
+    if (params.periodic) bx -= w * std::round((bx - c[2 * id]) / w);  // b's image nearest id
+    const double by = c[2 * b + 1], R = r[id] + r[b];
     const double ux = c[2 * id] - bx, uy = c[2 * id + 1] - by;
     if (!(uy > 0.0) || std::fabs(std::hypot(ux, uy) - R) > touch_tolerance(R, scale)) return false;
     const double half_pi = 2.0 * std::atan(1.0);
@@ -149,15 +177,16 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     const double x_end = bx + R * std::cos(phi1);
     bool blocked = params.walls && (x_end < r[id] || x_end > params.width - r[id]);
     const double span = R + r[id] + r_big;
-    held.visit_box(bx - span, bx + span, by - span, by + span, [&](int32_t d) {
+    held.visit_items(bx - span, bx + span, by - span, by + span, [&](const GridItem& item) {
+      const int64_t d = item.id;
       if (blocked || d == id || d == b) return;
-      const double dx = c[2 * d] - bx, dy = c[2 * d + 1] - by, dist = std::hypot(dx, dy);
+      const double dx = item.x - bx, dy = item.y - by, dist = std::hypot(dx, dy);
       const double rho = r[id] + r[d];
       // On the arc, |P(phi) - d|^2 < rho^2  <=>  cos(phi - psi) > kappa.
       const double kappa = (R * R + dist * dist - rho * rho) / (2.0 * R * dist);
       if (!(kappa < 1.0)) return;
       const double psi = std::atan2(dy, dx);
-      const double gap0 = std::hypot(c[2 * id] - c[2 * d], c[2 * id + 1] - c[2 * d + 1]) - rho;
+      const double gap0 = std::hypot(c[2 * id] - item.x, c[2 * id + 1] - item.y) - rho;
       if (gap0 <= touch_tolerance(rho, scale)) {
         // Touching where the turn starts: it blocks if the turn goes towards it (the distance,
         // falling with cos(phi - psi), falls at the start) or ends nearer than rho.
@@ -172,7 +201,7 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
       if (best > kappa) blocked = true;
     });
     if (blocked) return false;
-    c[2 * id] = x_end;
+    c[2 * id] = wrap(x_end);
     c[2 * id + 1] = by + R * std::sin(phi1);
     return true;
   };
@@ -185,7 +214,7 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     Placement p;
     p.centre = {packing.centres[2 * i], packing.centres[2 * i + 1]};
     dep.add_placed(packing.radii[i], p);
-    held.insert(static_cast<int32_t>(i), p.centre.x, p.centre.y, packing.radii[i]);
+    insert(held, static_cast<int64_t>(i), p.centre.x, p.centre.y);
     original.push_back(static_cast<int64_t>(i));
   }
   constexpr size_t kProgressEvery = 4096;
@@ -208,7 +237,7 @@ RefallResult refall(const DepositionParams& params, const PackingArrays& packing
     }
     placed[id] = 1;
     const Placement p = dep.drop(r[id], c[2 * id], y);
-    held.insert(static_cast<int32_t>(id), p.centre.x, p.centre.y, r[id]);
+    insert(held, id, p.centre.x, p.centre.y);
     original.push_back(id);
     out.centres[2 * id] = p.centre.x;
     out.centres[2 * id + 1] = p.centre.y;

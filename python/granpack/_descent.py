@@ -52,15 +52,20 @@ CHECK_EVERY = 10   # steps between checks (each check is a row of the settling r
 _STOP_CODE = {"floor": 0, "wall": 1, "perched": 2, "cradled": 3}
 
 
-def candidates(centers, radii, width, walls, skin=SKIN):
+def candidates(centers, radii, width, walls, skin=SKIN, periodic=False):
     """Pairs nearer than skin (r_i + r_j), and disks nearer than skin r_i to the floor or a wall:
-    (i, j, nx, ny, gap), j as in ``Contacts`` (FLOOR, LEFT_WALL, RIGHT_WALL for the boundaries)."""
+    (i, j, nx, ny, gap), j as in ``Contacts`` (FLOOR, LEFT_WALL, RIGHT_WALL for the boundaries).
+    Periodic: under the minimum image (centres in [0, width))."""
     from scipy.spatial import cKDTree
 
     c, r = centers, radii
-    pairs = cKDTree(c).query_pairs(2.0 * r.max() * (1.0 + skin), output_type="ndarray")
+    reach = 2.0 * r.max() * (1.0 + skin)
+    box = [width, 2.0 * float(c[:, 1].max()) + 4.0 * reach] if periodic else None
+    pairs = cKDTree(c, boxsize=box).query_pairs(reach, output_type="ndarray")
     i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
     d = c[j] - c[i]
+    if periodic:
+        d[:, 0] -= width * np.round(d[:, 0] / width)
     dist = np.hypot(d[:, 0], d[:, 1])
     gap = dist - r[i] - r[j]
     near = gap < skin * (r[i] + r[j])
@@ -89,14 +94,15 @@ def _thresholds(n, i, j, gap, scale, mu, cohesion, forces):
     return np.where(gap <= TOUCH * scale, s + cohesion, 0.0)
 
 
-def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, time_limit):
+def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, time_limit,
+         periodic=False):
     """One descent step: returns (displacements (n, 2), relative gain, normal forces of the LP's
     duals as (i, j, N))."""
     import scipy.sparse as sp
 
     n = radii.size
     dof = 3 if rotation == "free" else 2
-    i, j, nx, ny, g = candidates(centers, radii, width, walls)
+    i, j, nx, ny, g = candidates(centers, radii, width, walls, periodic=periodic)
     m = i.size
     dj = j >= 0
     jj = np.where(dj, j, 0)
@@ -190,7 +196,10 @@ def rest_supports(packing: Packing, res) -> tuple:
     a, b, f = np.concatenate([i[pair], j[pair]]), np.concatenate([j[pair], i[pair]]), \
         np.concatenate([N[pair], N[pair]])
     below = c[b, 1] < c[a, 1]
-    left, right = below & (c[b, 0] <= c[a, 0]), below & (c[b, 0] >= c[a, 0])
+    dx = c[b, 0] - c[a, 0]
+    if packing.periodic:  # to the nearest image of b
+        dx -= packing.width * np.round(dx / packing.width)
+    left, right = below & (dx <= 0), below & (dx >= 0)
 
     def hardest(mask):
         best = np.full(n, NO_SUPPORT, np.int64)
@@ -247,8 +256,11 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
             if left <= 0:  # the packing as last checked
                 return current, res, "time_limit"
             u, gain, forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
-                                   packing.cohesion, forces, left)
+                                   packing.cohesion, forces, left, packing.periodic)
             c = c + u
+            if packing.periodic:  # back into [0, width)
+                c[:, 0] = np.mod(c[:, 0], packing.width)
+                c[c[:, 0] >= packing.width, 0] = 0.0
             moved |= np.abs(u).max(axis=1) > 1e-12 * r
             since += 1
             if (gain < GAIN_TOL or since >= CHECK_EVERY) and checked():

@@ -13,7 +13,8 @@ writes the file complete or not at all; where the format allows, a reader gives 
 - ``vtk(p, path, frame=None, forces=None, pairs=None)``: a VTK XML UnstructuredGrid (.vtu, via
   meshio, which writes no PolyData; ParaView shows both alike) with the disks as vertices
   (point data: radius, stop code, supports, disk id) and the contacts as lines; each floor/wall
-  contact ends on an extra point at the contact point (``is_disk`` = 0). Line data: N, V, M_i,
+  contact ends on an extra point at the contact point (``is_disk`` = 0), and in a periodic box
+  each contact across the seam on an extra point at the image of its far disk. Line data: N, V, M_i,
   M_j of a FrameResult (``frame=``), or any per-contact arrays (``forces=``: a mapping or an
   object whose attributes are arrays, with the contact pairs in ``i``/``j`` or given as
   ``pairs=(i, j)``); without either, the packing's contacts and their kind.
@@ -545,7 +546,8 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
 
     The disks are vertices (point data: radius, stop code, supports, disk id) and the contacts
     are lines; each floor/wall contact ends on an extra point at the contact point (``is_disk``
-    = 0). See the module docstring.
+    = 0), and a periodic contact across the seam on one at the far disk's image. See the
+    module docstring.
 
     Parameters
     ----------
@@ -606,11 +608,17 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     i, j = np.asarray(i, np.int64), np.asarray(j, np.int64)
     if i.size and (i.min() < 0 or i.max() >= p.n or j.max() >= p.n):
         raise ValueError(f"contact pairs name disks outside 0..{p.n - 1}")
+    # periodic: a line to a disk across the seam ends on an extra point at the image of that
+    # disk nearest the other end (is_disk = 0, disk_id = the disk), not across the whole box
+    jj = np.maximum(j, 0)
+    image = np.zeros((i.size, 2))
+    if p.periodic and i.size:
+        dx = p.centers[jj, 0] - p.centers[i, 0]
+        image[:, 0] = np.where(j >= 0, -p.width * np.round(dx / p.width), 0.0)
     if frame is not None and i.size:  # every member must be a contact of this packing
         d = j >= 0
-        jj = np.maximum(j, 0)
-        gap = np.where(d, np.hypot(*(p.centers[jj] - p.centers[i]).T) - p.radii[i] - p.radii[jj],
-                       0.0)
+        gap = np.where(d, np.hypot(*(p.centers[jj] + image - p.centers[i]).T) - p.radii[i]
+                       - p.radii[jj], 0.0)
         far = np.flatnonzero(np.abs(gap) > 1e-6 * (p.radii[i] + p.radii[jj]))
         if far.size:
             k = int(far[0])
@@ -624,17 +632,21 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     normal[j[sup] == -3] = (1.0, 0.0)
     if np.any(j[sup] < -3):
         raise ValueError("contact pairs: j must be a disk or -1 (floor), -2, -3 (walls)")
-    extra = p.centers[i[sup]] + p.radii[i[sup], None] * normal
+    seam = np.flatnonzero((j >= 0) & (image[:, 0] != 0))
+    extra = np.vstack([p.centers[i[sup]] + p.radii[i[sup], None] * normal,
+                       p.centers[j[seam]] + image[seam]])
     pts2 = np.vstack([p.centers, extra])
     points = np.column_stack([pts2, np.zeros(len(pts2))])
     end = j.copy()
     end[sup] = p.n + np.arange(sup.size)
-    m = p.n + sup.size
-    pad = lambda a, fill: np.concatenate([a, np.full(sup.size, fill, a.dtype)])  # noqa: E731
+    end[seam] = p.n + sup.size + np.arange(seam.size)
+    k_extra = sup.size + seam.size
+    m = p.n + k_extra
+    pad = lambda a, fill: np.concatenate([a, np.full(k_extra, fill, a.dtype)])  # noqa: E731
     point_data = {"radius": pad(p.radii, 0.0), "stop": pad(p.stop_code.astype(np.int64), -1),
                   "support_0": pad(p.supports[:, 0], -4), "support_1": pad(p.supports[:, 1], -4),
-                  "disk_id": np.concatenate([np.arange(p.n), i[sup]]).astype(np.int64),
-                  "is_disk": np.r_[np.ones(p.n, np.int64), np.zeros(sup.size, np.int64)]}
+                  "disk_id": np.concatenate([np.arange(p.n), i[sup], j[seam]]).astype(np.int64),
+                  "is_disk": np.r_[np.ones(p.n, np.int64), np.zeros(k_extra, np.int64)]}
     cells = [("vertex", np.arange(m, dtype=np.int64).reshape(-1, 1)),
              ("line", np.column_stack([i, end]).astype(np.int64))]
     cell_data = {"contact_j": [np.full(m, -5, np.int64), j]}

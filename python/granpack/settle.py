@@ -375,7 +375,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
             centers, stop, supports = _core.refall(
                 current.centers, current.radii, current.stop_code, current.supports, current.width,
                 current.theta, current.cohesion, current.gs, current.walls, order, frictionless,
-                slide=slide, pivot=turn)
+                slide=slide, pivot=turn, periodic=current.periodic)
             up = (turn != 0) & (centers[order, 1] > y0 + _RISE_TOL * current.radii[order])
             if not up.any():
                 break
@@ -399,7 +399,8 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
             progress(k, dict(zip(_ROW_KEYS, rows[-1])))
     if reason == "time_limit":
         pass
-    elif not res.stable and not current.walls and current.theta == 0 and current.cohesion == 0:
+    elif (not res.stable and not current.walls and not current.periodic and current.theta == 0
+          and current.cohesion == 0):
         reason = "no_stable_heap"  # only a single layer stands: the rounds' state is returned
     elif not res.stable:
         def record(check, moved, taken):
