@@ -302,3 +302,14 @@ def test_settle_ends_stable_in_a_periodic_box(gradation, theta, cohesion, rotati
     assert s.periodic and stability.check(s, rotation=rotation).stable
     check_periodic_invariants(s)
     assert s.height < p.height
+
+
+def test_a_sweep_task_over_the_period():
+    from granpack import sweep
+
+    base = {"pack": {"n": 300, "gradation": "S", "r_max": 0.03, "theta": 0.4}, "measure": {}}
+    rows = [sweep.run_task(base, {"pack.periodic": per, "pack.seed": 1}) for per in (False, True)]
+    assert rows[0]["error"] == rows[1]["error"] == ""
+    assert rows[0]["stop_wall"] > 0 and rows[1]["stop_wall"] == 0  # no wall layer when periodic
+    assert rows[1]["e"] == granpack.measure.void_ratio(
+        granpack.pack(300, "S", r_max=0.03, theta=0.4, seed=1, periodic=True))["e"]
