@@ -23,13 +23,37 @@ def first_hits(centers, radii, side: str, lo: float, hi: float, spacing: float):
     k_lo = np.clip(np.ceil((across - radii - lo) / h - 0.5), 0, n_rays).astype(np.int64)
     k_hi = np.clip(np.floor((across + radii - lo) / h - 0.5), -1, n_rays - 1).astype(np.int64)
     count = np.maximum(k_hi - k_lo + 1, 0)
+    count[~_may_be_first(along * sign, across, radii, k_lo, k_hi, count, pos, lo, h)] = 0
     disk = np.repeat(np.arange(len(radii)), count)
     ray = np.repeat(k_lo, count) + (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count))
     off = pos[ray] - across[disk]
     reach = sign * along[disk] + np.sqrt(np.maximum(radii[disk] ** 2 - off**2, 0.0))
-    order = np.lexsort((reach, ray))
-    last = np.flatnonzero(np.r_[ray[order][1:] != ray[order][:-1], True])
-    rays = ray[order][last]
-    hit[rays] = disk[order][last]
-    where[rays] = sign * reach[order][last]
+    # per ray the largest reach, then the highest disk index among those that reach it (the
+    # same as the last of a stable sort by (ray, reach)): two scatters, no sort
+    best = np.full(n_rays, -np.inf)
+    np.maximum.at(best, ray, reach)
+    top = reach == best[ray]
+    np.maximum.at(hit, ray[top], disk[top])
+    rays = np.flatnonzero(hit >= 0)
+    where[rays] = sign * best[rays]
     return pos, hit, where
+
+
+def _may_be_first(height, across, radii, k_lo, k_hi, count, pos, lo, h):
+    """Disks that can be hit first by some ray of their span, a superset (exact: no first hit is
+    lost). Each disk's nearest ray gives a lower bound on the first hit there; a disk whose top
+    (height + r) lies below the smallest such bound over the blocks of rays its span touches
+    (blocks as long as the longest span, so a span touches two at most) is hidden from every
+    ray of its span."""
+    n_rays = pos.size
+    kc = np.clip(np.rint((across - lo) / h - 0.5), 0, n_rays - 1).astype(np.int64)
+    off = pos[kc] - across
+    inside = np.abs(off) <= radii
+    bound = np.full(n_rays, -np.inf)
+    np.maximum.at(bound, kc[inside], height[inside] + np.sqrt(np.maximum(radii[inside] ** 2 - off[inside] ** 2, 0.0)))
+    block = max(1, int(count.max(initial=1)))
+    pad = (-n_rays) % block
+    block_min = np.r_[bound, np.full(pad, -np.inf)].reshape(-1, block).min(axis=1)
+    lower = np.minimum(block_min[np.clip(k_lo, 0, n_rays - 1) // block],
+                       block_min[np.clip(k_hi, 0, n_rays - 1) // block])
+    return (count > 0) & (height + radii >= lower)

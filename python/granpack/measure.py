@@ -68,8 +68,15 @@ def disk_rectangle_area(centers, radii, x0, x1, y0, y1) -> np.ndarray:
     True
     """
     cx, cy, r = centers[:, 0], centers[:, 1], radii
+    # a disk inside the rectangle has its whole area, one outside none; only those across an
+    # edge need the closed form
+    inside = (cx - r >= x0) & (cx + r <= x1) & (cy - r >= y0) & (cy + r <= y1)
+    cut = ~inside & (cx + r > x0) & (cx - r < x1) & (cy + r > y0) & (cy - r < y1)
+    out = np.where(inside, math.pi * r * r, 0.0)
+    cx, cy, r = cx[cut], cy[cut], r[cut]
     g = lambda x, y: _below_left(x - cx, y - cy, r)  # noqa: E731
-    return np.maximum(g(x1, y1) - g(x0, y1) - g(x1, y0) + g(x0, y0), 0.0)
+    out[cut] = np.maximum(g(x1, y1) - g(x0, y1) - g(x1, y0) + g(x0, y0), 0.0)
+    return out
 
 
 # -- surface, window, void ratio ------------------------------------------------------------
