@@ -259,3 +259,30 @@ def test_random_check_against_scipy():
     for bad in (math.nan, 1.0, -0.1):
         with pytest.raises(ValueError, match=r"draws\[2\] = .* is not a uniform draw in \[0, 1\)"):
             measure.random_check([0.1, 0.2, bad])
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_first_hits_against_every_disk_per_ray(seed):
+    """The rays' first hits (surface profile, surcharge, side loads) against a loop over every
+    disk for every ray: the same disk (the highest index on an exact tie) and the same height."""
+    from granpack._rays import first_hits
+
+    rng = np.random.default_rng(seed)
+    g = ["S", "M", "G"][seed % 3]
+    p = granpack.pack(int(rng.integers(1, 400)), g, r_max=0.05, theta=float(rng.choice([0, 0.4, 1.0])),
+                      seed=seed, walls=bool(seed % 4))
+    for side in ("top", "left", "right"):
+        lo, hi = ((float((p.centers[:, 0] - p.radii).min()), float((p.centers[:, 0] + p.radii).max()))
+                  if side == "top" else (0.0, p.height))
+        pos, hit, where = first_hits(p.centers, p.radii, side, lo, hi, float(rng.choice([0.002, 0.01, 0.04])))
+        across, along = (p.centers[:, 0], p.centers[:, 1]) if side == "top" else (p.centers[:, 1], p.centers[:, 0])
+        sign = -1.0 if side == "left" else 1.0
+        for k, t in enumerate(pos):
+            off = t - across
+            m = np.abs(off) <= p.radii
+            if not m.any():
+                assert hit[k] == -1 and np.isnan(where[k])
+                continue
+            reach = np.where(m, sign * along + np.sqrt(np.maximum(p.radii**2 - off**2, 0.0)), -np.inf)
+            best = reach.max()
+            assert hit[k] == np.flatnonzero(reach == best).max() and where[k] == sign * best
