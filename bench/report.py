@@ -88,10 +88,19 @@ def invariants(p):
     import granpack
 
     c, r, w = p.centers, p.radii, p.params["width"]
-    pairs = cKDTree(c).query_pairs(2 * float(r.max()), output_type="ndarray")
+    per = p.params.get("periodic", False)  # then under the minimum image
+
+    def dist(a, b):
+        dx = c[a, 0] - c[b, 0]
+        if per:
+            dx = dx - w * np.round(dx / w)
+        return np.hypot(dx, c[a, 1] - c[b, 1])
+
+    box = [w, 2 * float(c[:, 1].max()) + 8 * float(r.max())] if per else None
+    pairs = cKDTree(c, boxsize=box).query_pairs(2 * float(r.max()), output_type="ndarray")
     i, j = pairs[:, 0], pairs[:, 1]
     s = r[i] + r[j]
-    d = np.hypot(*(c[i] - c[j]).T)
+    d = dist(i, j)
     overlap = float(np.max((s - d) / s, initial=0.0))
     overlap = max(overlap, float(np.max((r - c[:, 1]) / r, initial=0.0)))
     if p.params.get("walls", True):
@@ -104,7 +113,7 @@ def invariants(p):
         a, b = np.flatnonzero(disk), sup[disk]
         if a.size:
             sab = r[a] + r[b]
-            gap = max(gap, float(np.max(np.abs(np.hypot(*(c[a] - c[b]).T) - sab) / sab)))
+            gap = max(gap, float(np.max(np.abs(dist(a, b) - sab) / sab)))
         fl = sup == granpack.FLOOR
         if fl.any():
             gap = max(gap, float(np.max(np.abs(c[fl, 1] - r[fl]) / r[fl])))
@@ -126,15 +135,18 @@ def deposition_stage(quick):
     rows = []
     for n in sizes:
         r, x, width = square_scene(n)
-        for theta in (0.4, 0.0):
-            t, p = timed(lambda: granpack.deposit(r, x, width=width, theta=theta), 3 if quick else 5)
+        for theta, periodic in ((0.4, False), (0.0, False), (0.4, True)):
+            box = dict(periodic=True) if periodic else {}
+            label = f"theta {theta}" + (", periodic" if periodic else "")
+            # periodic drops from the same uniforms: x in [r, W - r] is as uniform in [0, W)
+            t, p = timed(lambda: granpack.deposit(r, x, width=width, theta=theta, **box), 3 if quick else 5)
             ov, gap = invariants(p)
             if n <= replay_max:
-                t_o, q = timed(lambda: granpack.oracle.deposit(r, x, width=width, theta=theta), 1)
+                t_o, q = timed(lambda: granpack.oracle.deposit(r, x, width=width, theta=theta, **box), 1)
                 dev = float(np.abs(q.centers - p.centers).max() / r.max())
                 how = "replay"
                 ov_o, gap_o = invariants(q)
-                rows.append(dict(method=f"Python oracle, theta {theta}", n=n, time=t_o,
+                rows.append(dict(method=f"Python oracle, {label}", n=n, time=t_o,
                                  deviation=math.nan, overlap=ov_o, gap=gap_o, how="—"))
             else:
                 rng = np.random.default_rng(n)
@@ -142,12 +154,12 @@ def deposition_stage(quick):
                 dev = 0.0
                 for k in ks:
                     q = granpack.oracle.deposit(r[k:k + 1], x[k:k + 1], width=width, theta=theta,
-                                                onto=p.first(k))
+                                                onto=p.first(k), **box)
                     dev = max(dev, float(np.abs(q.centers[k] - p.centers[k]).max() / r.max()))
                 how = f"{len(ks)} disks"
-            rows.append(dict(method=f"C++ engine, theta {theta}", n=n, time=t, deviation=dev,
+            rows.append(dict(method=f"C++ engine, {label}", n=n, time=t, deviation=dev,
                              overlap=ov, gap=gap, how=how))
-            print(f"  deposition N={n} theta={theta}: {t * 1e3:.1f} ms, deviation {dev:.1e}, "
+            print(f"  deposition N={n} {label}: {t * 1e3:.1f} ms, deviation {dev:.1e}, "
                   f"overlap {ov:.1e}, gap {gap:.1e}", flush=True)
     return Stage(
         title="Deposition: deviation and invariants against run time",
@@ -157,7 +169,8 @@ def deposition_stage(quick):
                  ("gap", "max support gap / (r_i + r_j)")],
         columns=[("how", "oracle comparison")],
         notes=("Scene: N disks, radii uniform in [0.02, 0.08], a box about as tall as wide, theta "
-               "0.4 and 0. Time: median of repeated `granpack.deposit` calls (the oracle: one "
+               "0.4 and 0, and theta 0.4 in a periodic box of the same width (the same drops; "
+               "the oracle's own periodic rule). Time: median of repeated `granpack.deposit` calls (the oracle: one "
                "call). Deviation: the largest centre difference from the pure-Python oracle, over "
                "a whole replay where feasible, else disk by disk (the oracle places disk k onto "
                "the engine's first k disks) on a sample; over r_max. Overlap and support gap are "

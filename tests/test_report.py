@@ -56,11 +56,11 @@ def test_quick_report_writes_every_stage(report, tmp_path):
     # an exact deposit: agrees with the oracle, no overlap beyond rounding, and every recorded
     # support touches within the tie tolerance of SPEC 3.6 (1e-12 of the scene's extent, here
     # about its width, over r_i + r_j >= 0.04)
-    assert numbers(dep, "N", "C++ engine") == [200, 200, 1000, 1000]
+    assert numbers(dep, "N", "C++ engine") == [200] * 3 + [1000] * 3  # theta 0.4, 0, periodic
     width = report.square_scene(1_000)[2]
     for col, bound in (("deviation", 1e-12), ("overlap", 1e-12), ("gap", 2e-12 * width / 0.04)):
         vals = numbers(dep, col, "C++ engine")
-        assert len(vals) == 4 and max(vals) <= bound, (col, vals)
+        assert len(vals) == 6 and max(vals) <= bound, (col, vals)
     fr = (tmp_path / "report-frame.md").read_text()
     bwd = numbers(fr, "backward", "LDLT")
     assert bwd and max(bwd) <= 1e-15
