@@ -41,19 +41,28 @@ def first_hits(centers, radii, side: str, lo: float, hi: float, spacing: float):
 
 def _may_be_first(height, across, radii, k_lo, k_hi, count, pos, lo, h):
     """Disks that can be hit first by some ray of their span, a superset (exact: no first hit is
-    lost). Each disk's nearest ray gives a lower bound on the first hit there; a disk whose top
-    (height + r) lies below the smallest such bound over the blocks of rays its span touches
-    (blocks as long as the longest span, so a span touches two at most) is hidden from every
-    ray of its span."""
+    lost). Each disk's reach at the few rays nearest its centre is a lower bound on the first
+    hit there; a disk whose top (height + r) lies below the smallest such bound over its whole
+    span (a range minimum, from a sparse table) is hidden from every ray of its span."""
     n_rays = pos.size
     kc = np.clip(np.rint((across - lo) / h - 0.5), 0, n_rays - 1).astype(np.int64)
-    off = pos[kc] - across
-    inside = np.abs(off) <= radii
     bound = np.full(n_rays, -np.inf)
-    np.maximum.at(bound, kc[inside], height[inside] + np.sqrt(np.maximum(radii[inside] ** 2 - off[inside] ** 2, 0.0)))
-    block = max(1, int(count.max(initial=1)))
-    pad = (-n_rays) % block
-    block_min = np.r_[bound, np.full(pad, -np.inf)].reshape(-1, block).min(axis=1)
-    lower = np.minimum(block_min[np.clip(k_lo, 0, n_rays - 1) // block],
-                       block_min[np.clip(k_hi, 0, n_rays - 1) // block])
+    for d in (-2, -1, 0, 1, 2):
+        k = np.clip(kc + d, 0, n_rays - 1)
+        off = pos[k] - across
+        inside = (np.abs(off) <= radii) & (k >= k_lo) & (k <= k_hi)
+        np.maximum.at(bound, k[inside], height[inside]
+                      + np.sqrt(np.maximum(radii[inside] ** 2 - off[inside] ** 2, 0.0)))
+    table = [bound]  # table[j][i] = min(bound[i : i + 2^j])
+    while 2 ** len(table) <= n_rays:
+        prev, half = table[-1], 2 ** (len(table) - 1)
+        table.append(np.minimum(prev[:-half], prev[half:]))
+    a = np.clip(k_lo, 0, n_rays - 1)
+    b = np.clip(k_hi, a, n_rays - 1)
+    j = np.floor(np.log2(b - a + 1)).astype(np.int64)
+    lower = np.full(a.size, -np.inf)
+    for level in np.unique(j):
+        m = j == level
+        t = table[level]
+        lower[m] = np.minimum(t[a[m]], t[b[m] - 2 ** level + 1])
     return (count > 0) & (height + radii >= lower)
