@@ -68,10 +68,16 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     out.ny.push_back(ny);
     out.gap.push_back(gap);
   };
-  // Candidates (b, shift): disk b's image shift widths to the right. Periodic: the query box
-  // is looked up again one period over where it crosses a seam (width > 4 r_big: the boxes
-  // never overlap, and a pair touches through one image at most).
-  std::vector<std::pair<int32_t, int>> near;
+  // Per disk a: the later disks b that touch it, found through the index (periodic: the query
+  // box is looked up again one period over where it crosses a seam; width > 4 r_big, so the
+  // boxes never overlap and a pair touches through one image at most), then sorted by b. Only
+  // the touching few are sorted, not every candidate.
+  struct Hit {
+    int32_t b;
+    double nx, ny, gap;
+    bool operator<(const Hit& o) const { return b < o.b; }
+  };
+  std::vector<Hit> hits;
   for (size_t a = 0; a < n; ++a) {
     const double xa = c[2 * a], ya = c[2 * a + 1], ra = r[a];
     const double g_floor = ya - ra, tol_wall = touch_tolerance(ra, scale, rel_tol);
@@ -81,37 +87,37 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
       if (g_left <= tol_wall) add(a, kLeftWall, -1.0, 0.0, g_left);
       if (g_right <= tol_wall) add(a, kRightWall, 1.0, 0.0, g_right);
     }
-    near.clear();
+    hits.clear();
     const double reach = ra + touch_tolerance(ra + r_big, scale, rel_tol);
     for (int shift = -1; shift <= 1; ++shift) {
       const double span = reach + r_big;  // a neighbour's centre lies within this of a's
       if (shift != 0 && !(periodic && (shift > 0 ? xa + span >= width : xa - span < 0.0))) continue;
       const double xq = xa - shift * width;  // where b's images shift widths over are near a
+      auto meet = [&](int32_t b, double xb_real, double yb) {
+        if (static_cast<size_t>(b) <= a) return;
+        const double xb = shift == 0 ? xb_real : xb_real + shift * width;
+        const double dx = xb - xa, dy = yb - ya;
+        const double d = std::sqrt(dx * dx + dy * dy), sum = ra + r[b];
+        if (d == 0.0)  // no normal exists, and no packing holds two disks at one point
+          throw std::invalid_argument("disks " + std::to_string(a) + " and " + std::to_string(b) +
+                                      " have identical centres (" + std::to_string(xa) + ", " +
+                                      std::to_string(ya) + "): a packing cannot hold two disks "
+                                      "at one point");
+        if (d - sum <= touch_tolerance(sum, scale, rel_tol)) hits.push_back({b, dx / d, dy / d, d - sum});
+      };
       if (use_grid) {
-        grid.visit_box(xq - reach, xq + reach, ya - reach, ya + reach, [&](int32_t b) {
-          if (static_cast<size_t>(b) > a) near.push_back({b, shift});
-        });
+        grid.visit_items(xq - reach, xq + reach, ya - reach, ya + reach,
+                         [&](const GridItem& it) { meet(it.id, it.x, it.y); });
       } else {
         const double far = reach + r_big;  // as the grid's box grown by its levels' radius bound
         const auto lo = std::lower_bound(xs.begin(), xs.end(), xq - far) - xs.begin();
         const auto hi = std::upper_bound(xs.begin(), xs.end(), xq + far) - xs.begin();
         for (auto k = lo; k < hi; ++k)
-          if (static_cast<size_t>(by_x[k]) > a && std::fabs(c[2 * by_x[k] + 1] - ya) <= far)
-            near.push_back({by_x[k], shift});
+          if (std::fabs(c[2 * by_x[k] + 1] - ya) <= far) meet(by_x[k], c[2 * by_x[k]], c[2 * by_x[k] + 1]);
       }
     }
-    std::sort(near.begin(), near.end());
-    for (const auto& [b, shift] : near) {
-      const double xb = shift == 0 ? c[2 * b] : c[2 * b] + shift * width;
-      const double dx = xb - xa, dy = c[2 * b + 1] - ya;
-      const double d = std::sqrt(dx * dx + dy * dy), sum = ra + r[b];
-      if (d == 0.0)  // no normal exists, and no packing holds two disks at one point
-        throw std::invalid_argument("disks " + std::to_string(a) + " and " + std::to_string(b) +
-                                    " have identical centres (" + std::to_string(xa) + ", " +
-                                    std::to_string(ya) + "): a packing cannot hold two disks at "
-                                    "one point");
-      if (d - sum <= touch_tolerance(sum, scale, rel_tol)) add(a, b, dx / d, dy / d, d - sum);
-    }
+    std::sort(hits.begin(), hits.end());
+    for (const Hit& h : hits) add(a, h.b, h.nx, h.ny, h.gap);
   }
   return out;
 }
