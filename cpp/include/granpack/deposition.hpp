@@ -83,11 +83,12 @@ class Deposition {
 
  private:
   struct Candidate {
-    double key;     // height (fall) or slide angle
-    int rank;       // floor 0 < wall 1 < disk 2 < equator 3
+    double key;         // height (fall) or slide angle
+    int32_t rank;       // floor 0 < wall 1 < disk 2 < equator 3
+    int32_t image;      // periodic: the image of disk id met (its centre shifted image widths)
     int64_t id;
-    int image = 0;  // periodic: the image of disk id met (its centre shifted image widths)
-  };
+    Candidate(double k, int32_t r, int64_t i, int32_t im = 0) : key(k), rank(r), image(im), id(i) {}
+  };  // 24 bytes, as before the image: the candidate buffers stay as small
   struct Disk {
     double x, y, r;
   };
