@@ -199,6 +199,13 @@ def test_export_command(packings, tmp_path, capsys):
     assert "nope.npz" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["export", str(tmp_path / "p.npz"), "--to", "gromacs", str(tmp_path / "x")])
+    script = tmp_path / "relax.in"
+    assert cli.main(["export", str(tmp_path / "p.npz"), "--to", "lammps-input", str(script),
+                     "--G", "1e6", "--nu", "0.3", "--quiet"]) == 0
+    assert "pair_style granular" in script.read_text() and (tmp_path / "relax.data").exists()
+    assert cli.main(["export", str(tmp_path / "p.npz"), "--to", "lammps-input", str(tmp_path / "y.in")]) == 2
+    assert "needs the contact model's --G and --nu" in capsys.readouterr().err
+    assert not (tmp_path / "y.in").exists() and not (tmp_path / "y.data").exists()
 
 
 def test_scene_export_table(tmp_path):

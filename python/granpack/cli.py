@@ -4,6 +4,7 @@
     granpack sweep SWEEP.toml [--out DIR] [--workers N] [--scheduler ADDRESS]
     granpack reproduce [--seeds K] [--out DIR]
     granpack export PACKING.npz --to lammps|vtk|xyz|yade OUT
+    granpack export PACKING.npz --to lammps-input relax.in --G 1e6 --nu 0.3   # + relax.data
     granpack scene --example
 
 `run` runs a scene (default: the paper's Fig. 9(a)) and writes what its stages ask for into DIR
@@ -93,8 +94,16 @@ def _export(args) -> int:
     out = check_out(args.out, "OUT", is_file=True)
     p = Packing.load(args.packing)
     options = {}
-    if args.types is not None and args.to in ("lammps", "xyz"):
+    if args.types is not None and args.to in ("lammps", "xyz", "lammps-input"):
         options["types"] = _types_option(args.types)
+    if args.to == "lammps-input":
+        if args.G is None or args.nu is None:
+            raise ValueError("--to lammps-input needs the contact model's --G and --nu")
+        export.lammps_input(p, out, G=args.G, nu=args.nu, **options)
+        if not args.quiet:
+            print(f"wrote {out} and {out.with_suffix('.data')} ({p.n} disks): run `lmp -in "
+                  f"{out.name}` in {out.parent}")
+        return 0
     export.write(p, out, args.to, **options)
     if not args.quiet:
         print(f"wrote {out} ({args.to}, {p.n} disks)")
@@ -130,12 +139,17 @@ def parser() -> argparse.ArgumentParser:
     p_rep.add_argument("--quiet", action="store_true", help="print nothing on success")
     p_ex = _command(sub, "export", "convert a saved packing for LAMMPS, ParaView, OVITO, YADE")
     p_ex.add_argument("packing", help="a packing saved by granpack (.npz or .csv)")
-    p_ex.add_argument("--to", required=True, choices=["lammps", "vtk", "xyz", "yade"],
+    p_ex.add_argument("--to", required=True, choices=["lammps", "vtk", "xyz", "yade", "lammps-input"],
                       help="lammps: data file (atom_style sphere); vtk: .vtu for ParaView; "
-                           "xyz: extended XYZ for OVITO; yade: 'x y z r' text (YADE, LIGGGHTS, MercuryDPM)")
+                           "xyz: extended XYZ for OVITO; yade: 'x y z r' text (YADE, LIGGGHTS, "
+                           "MercuryDPM); lammps-input: an input script that relaxes the packing "
+                           "to rest, and its data file beside it (needs --G and --nu)")
     p_ex.add_argument("--types", default=None,
-                      help="LAMMPS/XYZ atom types: size (default), stop, a number of size classes, "
-                           "or comma-separated diameter edges")
+                      help="LAMMPS/XYZ atom types: auto (default: one per diameter up to 10, else "
+                           "10 size classes), size, stop, a number of size classes, or "
+                           "comma-separated diameter edges")
+    p_ex.add_argument("--G", type=float, default=None, help="lammps-input: shear modulus")
+    p_ex.add_argument("--nu", type=float, default=None, help="lammps-input: Poisson's ratio")
     p_ex.add_argument("out", metavar="OUT", help="the file to write")
     p_ex.add_argument("--quiet", action="store_true", help="print nothing on success")
     p_sc = _command(sub, "scene", "print an example scene with every key, commented")

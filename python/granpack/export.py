@@ -692,5 +692,5 @@ def write(p: Packing, path, to: str, **options) -> Path:
     return writers[to](p, path, **options)
 
 
-__all__ = ["lammps", "read_lammps", "vtk", "text", "read_text", "xyz", "read_xyz", "write", "box",
-           "atom_types", "FORMATS"]
+__all__ = ["lammps", "lammps_input", "read_lammps", "vtk", "text", "read_text", "xyz", "read_xyz",
+           "write", "box", "atom_types", "FORMATS", "AUTO_TYPES"]
