@@ -13,7 +13,8 @@ and 0 otherwise (L_t -> 0 with N), so it is also the root of R(u) = f - internal
 * ``smoothed-newton``: Newton on R(u) = 0 with its exact (non-symmetric) Jacobian (SciPy's
   sparse LU), delta_+ smoothed as (delta + sqrt(delta^2 + eps^2)) / 2 and eps lowered tenfold
   per stage from the linear solution's median |delta| to 0; at most 50 steps per stage,
-  backtracking on ||R||.
+  backtracking on ||R||. A variant first fits the scale of the linear solution (the internal
+  forces are homogeneous of degree 3/2 in u) and starts at eps = 1e-6 of the median |delta|.
 
 Prototype code for choosing a route, not the package's implementation: NumPy/SciPy, one fresh
 frame per Picard iteration.
@@ -126,7 +127,7 @@ def _local(K, Lt, l):
     return k
 
 
-def smoothed_newton(net, stages=13, steps=50):
+def smoothed_newton(net, stages=13, steps=50, first=0, scaled=False):
     t0 = time.perf_counter()
     p, m = net.p, net.i.size
     c, s = net.n[:, 0], net.n[:, 1]
@@ -176,9 +177,13 @@ def smoothed_newton(net, stages=13, steps=50):
     m_lin = members(p, G=G, nu=NU, P=P0)
     u = spl.spsolve(assemble(_local(m_lin["K"], m_lin["L_t"], net.l)), f)
     d0 = np.einsum("mab,mb->ma", T, np.where(ok, u[np.maximum(dof, 0)], 0.0))
+    if scaled:  # the internal forces are homogeneous of degree 3/2 in u: fit the scale first
+        F0 = state(u, 0.0)[0]
+        u = u * (f @ F0 / (F0 @ F0)) ** (2 / 3)
+        d0 = np.einsum("mab,mb->ma", T, np.where(ok, u[np.maximum(dof, 0)], 0.0))
     e0 = np.median(np.abs(d0[:, 0] - d0[:, 3]))
     norm_f, total, rn = np.linalg.norm(f), 0, np.inf
-    for eps in [e0 * 10.0 ** -k for k in range(stages)] + [0.0]:
+    for eps in [e0 * 10.0 ** -k for k in range(first, stages)] + [0.0]:
         for _ in range(steps):
             F, d, dp, ddp, Lt, delta = state(u, eps)
             rn = np.linalg.norm(f - F) / norm_f
@@ -217,6 +222,7 @@ def main(argv):
         routes = [("picard-all", lambda: picard(net, False)), ("picard-half", lambda: picard(net, True))]
         if small:
             routes.append(("smoothed-newton", lambda: smoothed_newton(net)))
+            routes.append(("smoothed-newton, scaled start, eps from 1e-6", lambda: smoothed_newton(net, first=6, scaled=True)))
         for route, run in routes:
             r = run()
             lines.append(f"| {name} | {lin.n_members} ({int(np.sum(lin.N > 0))}) | {route} | "
