@@ -212,6 +212,33 @@ def test_an_unverified_interior_point_is_not_trusted(monkeypatch):
     assert "feasibility_ipm_unverified" in res.timings
 
 
+def test_a_stalled_interior_point_is_retried_by_ipx(monkeypatch):
+    """With highspy[extras], method "ipm" is HiPO, which on a stall hands IPX its own stalled
+    point (both then report "Unknown"); the same LP solved by IPX from its own start must decide,
+    with the verdict an unpatched check gives."""
+    c, r, w = hexagonal()
+    c[-1] = (c[-1][0], c[-1][1] + 0.3 * r[-1])  # lifted off its supports: the slack LP runs
+    p = make(c, r, width=w, theta=0.4)
+    expected = stability.check(p, method="lp")
+    assert not expected.stable
+    real = stability._highs_once
+    calls = []
+
+    def stalling(A, b, lower, upper, cost, time_limit, method, *args, **kwargs):
+        calls.append(method)
+        if method == "ipm":
+            return "Unknown", None
+        return real(A, b, lower, upper, cost, time_limit, method, *args, **kwargs)
+
+    monkeypatch.setattr(stability, "_highs_once", stalling)
+    monkeypatch.setattr(stability, "_hipo_installed", lambda: True)
+    res = stability.check(p, method="lp")
+    assert "ipx" in calls and calls[calls.index("ipx") - 1] == "ipm", calls
+    assert res.stable == expected.stable
+    assert res.unstable.tolist() == expected.unstable.tolist()
+    assert res.unbalanced == pytest.approx(expected.unbalanced, rel=1e-6, abs=1e-12)
+
+
 @pytest.mark.parametrize("rotation", ["locked", "free"])
 def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
     """Each round's check in settle (warm-started from the round before) reaches the same

@@ -444,6 +444,29 @@ def status_text(status: str) -> str:
 
 def _highs_solve(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True, *,
                  start=None, out=None, row_upper=None, options=()):
+    """_highs_once, and for method "ipm" once more by IPX alone if that stalls ("Unknown").
+    With highspy[extras] "ipm" is HiPO, which on stalling hands IPX its own stalled point, from
+    which IPX makes no progress either; IPX from its own start solves the same LP. Measured on
+    the slack LP of round 1 of a locked settle of a wide 10^4-disk box (20000 rows, 75452
+    columns): "ipm" stalled in 5.8 s, "ipx" solved it in 25.6 s (obj 538.49)."""
+    t0 = time.perf_counter()
+    status, x = _highs_once(A, b, lower, upper, cost, time_limit, method, basic, crossover,
+                            start=start, out=out, row_upper=row_upper, options=options)
+    left = time_limit - (time.perf_counter() - t0)
+    if status == "Unknown" and method == "ipm" and left > 0 and _hipo_installed():
+        status, x = _highs_once(A, b, lower, upper, cost, left, "ipx", basic, crossover,
+                                start=start, out=out, row_upper=row_upper, options=options)
+    return status, x
+
+
+def _hipo_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("highspy_extras") is not None
+
+
+def _highs_once(A, b, lower, upper, cost, time_limit, method, basic=None, crossover=True, *,
+                start=None, out=None, row_upper=None, options=()):
     """Solve min cost x, A x = b, lower <= x <= upper with HiGHS; returns (status, x).
     ``basic``: the basic column of every row, to start the simplex from. crossover=False (with
     method "ipm"): the interior point's own solution, not a vertex; the caller verifies it.
