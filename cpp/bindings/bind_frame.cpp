@@ -108,14 +108,16 @@ void bind_frame(py::module_& m) {
                        const In<int64_t>& j, const In<double>& nx, const In<double>& ny,
                        const In<double>& length, const In<double>& K, const In<double>& L_t,
                        const In<uint8_t>& axial_only, bool truss, const std::string& ordering,
-                       bool scaling, int64_t refine) {
+                       bool scaling, int64_t refine, bool factor) {
              FrameModel fm = model(n, x, y, i, j, nx, ny, length, K, L_t, axial_only, truss,
                                    ordering, scaling, refine);
+             fm.factor = factor;
              return interruptible([&](const granpack::KeepGoing& go) { return new Frame(std::move(fm), go); });
            }),
            py::arg("n_nodes"), py::arg("x"), py::arg("y"), py::arg("i"), py::arg("j"), py::arg("nx"),
            py::arg("ny"), py::arg("length"), py::arg("K"), py::arg("L_t"), py::arg("axial_only"),
-           py::arg("truss"), py::arg("ordering"), py::arg("scaling"), py::arg("refine"))
+           py::arg("truss"), py::arg("ordering"), py::arg("scaling"), py::arg("refine"),
+           py::arg("factor") = true)
       .def_property_readonly("dofs", &Frame::dofs)
       .def_property_readonly("pivot_ratio", &Frame::pivot_ratio)
       .def_property_readonly("worst_pivot_disk", &Frame::worst_pivot_node)
@@ -153,6 +155,23 @@ void bind_frame(py::module_& m) {
         return py::make_tuple(it.u, it.iterations, it.reported_error);
       }, py::arg("loads"), py::arg("tol"), py::arg("max_iter"), py::arg("incomplete_cholesky"),
          "Preconditioned CG on the same matrix (for comparison): (u, iterations, reported error).")
+      .def("upper_csr", [](const Frame& f) {
+        // The upper triangle in natural order as CSR arrays (indptr, indices, data), for a
+        // symmetric solver outside the core.
+        Eigen::SparseMatrix<double, Eigen::RowMajor, int> U;
+        {
+          py::gil_scoped_release release;
+          U = f.upper_stiffness();
+        }
+        const Eigen::Index rows = U.rows(), nnz = U.nonZeros();
+        py::array_t<int32_t> indptr(rows + 1), indices(nnz);
+        py::array_t<double> data(nnz);
+        std::copy(U.outerIndexPtr(), U.outerIndexPtr() + rows + 1, indptr.mutable_data());
+        std::copy(U.innerIndexPtr(), U.innerIndexPtr() + nnz, indices.mutable_data());
+        std::copy(U.valuePtr(), U.valuePtr() + nnz, data.mutable_data());
+        return py::make_tuple(indptr, indices, data);
+      })
+      .def_property_readonly("factored", &Frame::factored)
       .def("stiffness_coo", [](const Frame& f) {
         // The assembled matrix in natural order (node-major dofs), as COO triplets.
         const Eigen::SparseMatrix<double> K = f.stiffness();

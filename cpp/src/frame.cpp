@@ -488,13 +488,29 @@ Eigen::SparseMatrix<double> Frame::stiffness() const {
   return K;
 }
 
+Eigen::SparseMatrix<double, Eigen::RowMajor, int> Frame::upper_stiffness() const {
+  const SpMat K = stiffness();  // column-major, symmetric: column c's entries below the
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> U(K.rows(), K.cols());  // diagonal = row c's above
+  std::vector<int> count(static_cast<size_t>(K.outerSize()), 0);
+  for (Eigen::Index c = 0; c < K.outerSize(); ++c)
+    for (SpMat::InnerIterator it(K, c); it; ++it) count[c] += it.row() >= c;
+  U.reserve(count);
+  for (Eigen::Index c = 0; c < K.outerSize(); ++c)
+    for (SpMat::InnerIterator it(K, c); it; ++it)
+      if (it.row() >= c) U.insert(c, it.row()) = it.value();
+  U.makeCompressed();
+  return U;
+}
+
 Eigen::Index Frame::dofs() const { return static_cast<Eigen::Index>(model_.n_nodes) * dof_per_node(); }
 
 int64_t Frame::factor_nonzeros() const {
+  if (!model_.factor) return 0;
   return impl_->with_factor([](const SpMat& L) { return static_cast<int64_t>(L.nonZeros()); });
 }
 
 double Frame::factor_flops() const {
+  if (!model_.factor) return 0.0;
   return impl_->with_factor([](const SpMat& L) {
     double fl = 0.0;
     for (Eigen::Index k = 0; k < L.outerSize(); ++k) {
@@ -568,6 +584,11 @@ Frame::Frame(FrameModel model, const KeepGoing& keep_going) : model_(std::move(m
     throw std::domain_error("the stiffness matrix overflows double precision (||K||_inf = " + fmt(norm_inf_) + ")");
   poll();
   impl_->scale = m.scaling ? Eigen::VectorXd(diag.cwiseSqrt().cwiseInverse()) : Eigen::VectorXd::Ones(ndof);
+  if (!m.factor) {  // assembled for an outside solver, which reports its own pivots
+    t_assemble = since(t0);
+    pivot_ratio_ = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   SpMat Ks = m.scaling ? SpMat(impl_->scale.asDiagonal() * Kp * impl_->scale.asDiagonal()) : Kp;
   t_assemble = since(t0);
   t0 = Clock::now();
@@ -613,6 +634,7 @@ Frame::Frame(FrameModel model, const KeepGoing& keep_going) : model_(std::move(m
 
 Eigen::MatrixXd Frame::solve(const Eigen::MatrixXd& f, std::vector<SolveReport>* reports,
                              const KeepGoing& keep_going) const {
+  if (!model_.factor) throw std::logic_error("Frame::solve: this frame was assembled without a factor");
   const int d = dof_per_node();
   const Eigen::Index ndof = dofs();
   if (f.rows() != ndof)

@@ -8,7 +8,8 @@ EXTRAS = {"matplotlib": ("plot", "figures"), "meshio": ("export", "VTK export"),
           "pandas": ("sweep", "sweeps"), "dask.distributed": ("sweep", "sweeps"),
           "pyarrow": ("sweep", "sweep tables as Parquet"), "tqdm": ("progress", "progress bars"),
           "highspy": ("stability", "the stability check and settling"),
-          "scipy.sparse": ("stability", "the stability check and settling")}
+          "scipy.sparse": ("stability", "the stability check and settling"),
+          "pypardiso": ("pardiso", "the frame's PARDISO solver (solver='pardiso')")}
 
 
 def need(module: str):

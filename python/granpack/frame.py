@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core, _validate
+from . import _core, _pardiso, _validate
+from ._extras import need
 from .contacts import REL_TOL, refuse_overlaps, tolerance
 from .loads import (Load, PointLoad, SelfWeight, SideLoad, Surcharge, exposed, fig12,  # noqa: F401
                     nodal)
@@ -36,6 +37,9 @@ ORDERINGS = ("auto", "disk-amd", "nd", "amd", "natural")
 METIS_ORDERINGS = ("metis", "metis-dof")  # only where the build found METIS (cmeel-metis)
 if _core.HAVE_METIS:
     ORDERINGS += METIS_ORDERINGS
+#: The solvers ``analyze`` takes: Eigen's SimplicialLDLT (the default) and, where pypardiso is
+#: installed, Intel MKL PARDISO.
+SOLVERS = ("ldlt", "pardiso")
 #: A pivot ratio max K_kk/D_kk above this is a FrameWarning (above 1e12: a ValueError).
 PIVOT_WARN = 1e7
 MAX_REFINE = 10  # = kMaxRefine in the core: a second step already adds nothing (measured)
@@ -83,7 +87,7 @@ class FrameResult:
     residual_unrefined, backward_error_unrefined : float
         The same before iterative refinement.
     pivot_ratio : float
-        max K_kk / D_kk of the factorisation.
+        max K_kk / D_kk of the factorisation (NaN with ``solver="pardiso"``).
     factor_nonzeros : int
         Entries of the factor L.
     excluded : ndarray of int
@@ -295,7 +299,7 @@ def _in_range(name, v, c, G, nu, P):
 
 
 def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", ordering="auto",
-            scaling=False, refine=1, contact_tol=None) -> FrameResult:
+            scaling=False, refine=1, contact_tol=None, solver="ldlt") -> FrameResult:
     """Analyse the packing's contact network as a beam frame under one load case.
 
     See the module docstring for the member properties and sign conventions.
@@ -339,6 +343,13 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     contact_tol : float, optional
         The contact tolerance (see ``granpack.contacts.find``): gaps within it are contacts,
         deeper overlaps are refused. Default: the packing's own (``Packing.contact_tol``).
+    solver : {"ldlt", "pardiso"}, default "ldlt"
+        "ldlt": Eigen's SimplicialLDLT in the core, the reference. "pardiso": Intel MKL
+        PARDISO (supernodal, multithreaded; ``pip install 'granpack[pardiso]'``), which orders
+        the matrix itself (``ordering`` must stay "auto", ``scaling`` False) and reports no
+        pivot ratio (``pivot_ratio`` is NaN; the accuracy goals are checked as always). It pays
+        on dense frames: bench/results/frame-solvers.md. Ctrl-C takes effect when its
+        factorisation returns.
 
     Returns
     -------
@@ -375,11 +386,12 @@ def analyze(packing, *, G, nu, P, loads=None, supports="fixed", model="frame", o
     """
     return analyze_cases(packing, {"case": loads}, G=G, nu=nu, P=P, supports=supports,
                          model=model, ordering=ordering, scaling=scaling, refine=refine,
-                         contact_tol=contact_tol)["case"]
+                         contact_tol=contact_tol, solver=solver)["case"]
 
 
 def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="frame",
-                  ordering="auto", scaling=False, refine=1, contact_tol=None) -> dict:
+                  ordering="auto", scaling=False, refine=1, contact_tol=None,
+                  solver="ldlt") -> dict:
     """Several load cases on one factorisation.
 
     Parameters
@@ -421,6 +433,13 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     contact_tol : float, optional
         The contact tolerance (see ``granpack.contacts.find``): gaps within it are contacts,
         deeper overlaps are refused. Default: the packing's own (``Packing.contact_tol``).
+    solver : {"ldlt", "pardiso"}, default "ldlt"
+        "ldlt": Eigen's SimplicialLDLT in the core, the reference. "pardiso": Intel MKL
+        PARDISO (supernodal, multithreaded; ``pip install 'granpack[pardiso]'``), which orders
+        the matrix itself (``ordering`` must stay "auto", ``scaling`` False) and reports no
+        pivot ratio (``pivot_ratio`` is NaN; the accuracy goals are checked as always). It pays
+        on dense frames: bench/results/frame-solvers.md. Ctrl-C takes effect when its
+        factorisation returns.
 
     Returns
     -------
@@ -459,6 +478,14 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
                          f"got {refine!r}")
     if not isinstance(scaling, bool):
         raise ValueError(f"scaling must be True or False, got {scaling!r}")
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
+    if solver == "pardiso":
+        if ordering != "auto" or scaling:
+            raise ValueError(f"solver='pardiso' orders and scales the matrix itself: leave "
+                             f"ordering='auto' and scaling=False (got ordering={ordering!r}, "
+                             f"scaling={scaling!r})")
+        need("pypardiso")
     if packing.n == 0:
         raise ValueError("the packing has no disks: nothing to analyse")
     _check_packing(packing)
@@ -493,8 +520,9 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     try:
         frame = _core.Frame(nodes.size, packing.centers[nodes, 0], packing.centers[nodes, 1], ik, jk,
                             n[keep, 0], n[keep, 1], mem["length"][keep], mem["K"][keep],
-                            mem["L_t"][keep], axial[keep].astype(np.uint8), truss, ordering,
-                            scaling, refine)
+                            mem["L_t"][keep], axial[keep].astype(np.uint8), truss,
+                            "natural" if solver == "pardiso" else ordering, scaling, refine,
+                            factor=solver == "ldlt")
     except ValueError as e:  # std::domain_error: a singular frame; speak in original disk ids
         raise ValueError(_renumber(str(e), nodes)) from None
     if frame.pivot_ratio > PIVOT_WARN:
@@ -505,7 +533,13 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
     names = list(f_all)
 
     F = np.column_stack([f_all[k][nodes, :d].reshape(-1) for k in names])
-    U, rep = frame.solve(F)
+    timings, factor_nonzeros = dict(frame.timings), frame.factor_nonzeros
+    if solver == "pardiso":
+        U, rep, outside = _pardiso.solve(frame, F, refine)
+        timings["factorise"] = outside["factorise"]  # PARDISO's analysis included
+        factor_nonzeros = outside["factor_nonzeros"]
+    else:
+        U, rep = frame.solve(F)
     t_solve = time.perf_counter()
     out = {}
     for col, name in enumerate(names):
@@ -531,11 +565,11 @@ def analyze_cases(packing, cases: dict, *, G, nu, P, supports="fixed", model="fr
             backward_error=rep["backward_error"][col],
             equilibrium_error=0.0, residual_unrefined=rep["residual_unrefined"][col],
             backward_error_unrefined=rep["backward_error_unrefined"][col],
-            pivot_ratio=frame.pivot_ratio, factor_nonzeros=frame.factor_nonzeros,
+            pivot_ratio=frame.pivot_ratio, factor_nonzeros=factor_nonzeros,
             excluded=excluded,
             lost_load=_lost_load(name, f[excluded]),
-            timings={"contacts": t_contacts, **frame.timings,
-                     "solve": (t_solve - t1) - sum(frame.timings.values())})
+            timings={"contacts": t_contacts, **timings,
+                     "solve": (t_solve - t1) - sum(timings.values())})
         res.equilibrium_error = equilibrium_error(packing, res)
         _warn_inaccurate(name, res, frame, nodes, d, stacklevel=3)
         _warn_large_displacement(packing, res, name if len(names) > 1 else None)
@@ -576,9 +610,10 @@ def _warn_inaccurate(name, res, frame, nodes, d, stacklevel):
     if not missed:
         return
     if not res.backward_error <= BACKWARD_GOAL:
-        cause = (f"the factorisation lost accuracy: the stiffness is ill-conditioned (pivot ratio "
-                 f"{frame.pivot_ratio:.3g} at disk {int(nodes[frame.worst_pivot_disk])}), likely a "
-                 f"near-mechanism or a near-tangent contact chain")
+        where = (f"pivot ratio {frame.pivot_ratio:.3g} at disk {int(nodes[frame.worst_pivot_disk])}"
+                 if frame.worst_pivot_disk >= 0 else "PARDISO reports no pivot ratio")
+        cause = (f"the factorisation lost accuracy: the stiffness is ill-conditioned ({where}), "
+                 f"likely a near-mechanism or a near-tangent contact chain")
     else:
         amp = res.residual / max(res.backward_error, 1e-300)
         far = int(np.nanargmax(np.abs(res.u[:, :2]).max(1)))

@@ -83,7 +83,8 @@ def frame_stage(packing, spec: dict):
 
     return frame.analyze(packing, G=spec["G"], nu=spec["nu"], P=spec["P"],
                          loads=_frame_loads(spec, packing), supports=spec.get("supports", "fixed"),
-                         model=spec.get("model", "frame"), ordering=spec.get("ordering", "auto"))
+                         model=spec.get("model", "frame"), ordering=spec.get("ordering", "auto"),
+                         solver=spec.get("solver", "ldlt"))
 
 
 def check_stages(scene: Scene) -> None:
@@ -93,6 +94,14 @@ def check_stages(scene: Scene) -> None:
     if scene.frame is not None and scene.frame.get("ordering", "auto") not in frame.ORDERINGS:
         raise ValueError(f"scene {scene.source}: key 'frame.ordering' must be one of "
                          f"{frame.ORDERINGS}, got {scene.frame['ordering']!r}")
+    if scene.frame is not None and scene.frame.get("solver") == "pardiso":
+        from ._extras import need
+
+        need("pypardiso")
+        if scene.frame.get("ordering", "auto") != "auto":
+            raise ValueError(f"scene {scene.source}: key 'frame.solver' 'pardiso' orders the "
+                             f"matrix itself: leave 'frame.ordering' at 'auto', got "
+                             f"{scene.frame['ordering']!r}")
     if scene.measure is not None and scene.measure.get("window") is not None:
         try:
             measure.check_window(scene.measure["window"])

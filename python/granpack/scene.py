@@ -59,7 +59,8 @@ _PACK = {"n": int, "gradation": (str, dict), "r_max": float, "width": float, "th
          "periodic": bool}
 _MEASURE = {"window": list, "bins": int, "repose": bool}
 _FRAME = {"G": float, "nu": float, "P": float, "loads": (str, list), "vertical": float,
-          "horizontal": float, "supports": str, "model": str, "ordering": str}
+          "horizontal": float, "supports": str, "model": str, "ordering": str,
+          "solver": str}
 _FIGURES = {"draw": list, "dpi": int, "window": bool}
 _EXPORT = {"to": (str, list), "types": (str, int, list), "mass": str}
 FIGURES = ("packing", "size", "gradation", "rose", "axial", "shear", "random", "heap", "settle",
@@ -229,7 +230,8 @@ def from_dict(data: dict, source: str = "<dict>") -> Scene:
             if key not in frame:
                 raise ValueError(f"scene {source}: missing key 'frame.{key}'")
         frame["loads"] = _names(frame.get("loads", ["self-weight"]), LOADS, "frame.loads", source)
-        for key, allowed in (("supports", ("fixed", "slide")), ("model", ("frame", "truss"))):
+        for key, allowed in (("supports", ("fixed", "slide")), ("model", ("frame", "truss")),
+                             ("solver", ("ldlt", "pardiso"))):
             if key in frame and frame[key] not in allowed:
                 raise ValueError(f"scene {source}: key 'frame.{key}' must be one of {allowed}, "
                                  f"got {frame[key]!r}")
@@ -478,6 +480,7 @@ supports = "fixed"             # or "slide": walls carry only normal force
 model = "frame"                # or "truss": axial members only
 ordering = "auto"              # "auto", "disk-amd", "nd", "amd", "natural", or "metis" and
                                #   "metis-dof" where the build found METIS
+solver = "ldlt"                # or "pardiso" (Intel MKL, pip install 'granpack[pardiso]')
 
 [settle]                       # settle.json: re-place what cannot stand (SPEC 7.2) before measuring
 rotation = "free"              # "locked" (disks slide, never roll: the paper's) or "free" (they roll)

@@ -48,6 +48,9 @@ struct FrameModel {
   Ordering ordering = Ordering::Auto;
   bool scaling = false;  // factor D^-1/2 K D^-1/2 (D = diag K): measured, no gain here
   int refine = 1;       // steps of iterative refinement per solve
+  // false: assemble only, in the disks' own order, for a solver outside the core (Python's
+  // frame.analyze(solver="pardiso")): solve() and the factor's statistics are then unavailable
+  bool factor = true;
   size_t members() const { return i.size(); }
 };
 
@@ -97,6 +100,10 @@ class Frame {
   Iterative solve_cg(const Eigen::VectorXd& f, double tol, int max_iter, bool incomplete_cholesky) const;
 
   Eigen::SparseMatrix<double> stiffness() const;  // assembled matrix, natural node order
+  // Its upper triangle in natural order, row-major (what a symmetric solver such as MKL
+  // PARDISO takes): the lower triangle of the column-major matrix read row for column.
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> upper_stiffness() const;
+  bool factored() const { return model_.factor; }
   double pivot_ratio() const { return pivot_ratio_; }   // max K_kk / D_kk of the factored matrix
   int64_t worst_pivot_node() const { return worst_node_; }
   int64_t factor_nonzeros() const;
