@@ -489,8 +489,12 @@ Eigen::SparseMatrix<double> Frame::stiffness() const {
 }
 
 Eigen::SparseMatrix<double, Eigen::RowMajor, int> Frame::upper_stiffness() const {
-  const SpMat K = stiffness();  // column-major, symmetric: column c's entries below the
-  Eigen::SparseMatrix<double, Eigen::RowMajor, int> U(K.rows(), K.cols());  // diagonal = row c's above
+  bool natural = true;  // (factor = false assembles in natural order: no copy needed then)
+  for (size_t k = 0; k < model_.n_nodes && natural; ++k) natural = impl_->pos[k] == static_cast<int64_t>(k);
+  const SpMat renumbered = natural ? SpMat() : stiffness();
+  const SpMat& K = natural ? impl_->Kp : renumbered;  // column-major, symmetric: column c's
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> U(K.rows(), K.cols());  // entries below the
+                                                                            // diagonal = row c's above
   std::vector<int> count(static_cast<size_t>(K.outerSize()), 0);
   for (Eigen::Index c = 0; c < K.outerSize(); ++c)
     for (SpMat::InnerIterator it(K, c); it; ++it) count[c] += it.row() >= c;
