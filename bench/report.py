@@ -195,13 +195,15 @@ def frame_stage(quick):
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    from granpack import _core, frame
+    from granpack import _core, _pardiso, frame
 
     G, NU, P = 1e6, 0.3, 0.01
     sizes = [200, 800] if quick else [1_000, 10_000, 100_000]
     iterative_max = 800 if quick else 10_000   # CG and SuperLU take minutes beyond
     orderings = [o for o in ("auto", "disk-amd", "nd", "amd", "metis") if o in frame.ORDERINGS]
     rows = []
+    if _pardiso.available():  # MKL loads once per process: not in any timed run
+        frame.analyze(_frame_case(50, "G"), G=G, nu=NU, P=P, solver="pardiso")
     for n in sizes:
         for kind in ("G", "S"):
             p = _frame_case(n, kind)
@@ -221,6 +223,12 @@ def frame_stage(quick):
                                      point=f"r{refine}" if sweep else f"{n:g}",
                                      order=refine if sweep else n))
             print(f"  frame N={n} {kind}: LDLT done", flush=True)
+            if _pardiso.available():  # the [pardiso] extra: the whole analyze, as LDLT's rows
+                t, res = timed(lambda: frame.analyze(p, G=G, nu=NU, P=P, solver="pardiso"), reps)
+                rows.append(dict(method="PARDISO (solver='pardiso'), refine 1", n=n, kind=label,
+                                 split=split, time=t, backward=res.backward_error,
+                                 residual=res.residual, equilibrium=res.equilibrium_error,
+                                 nnz=res.factor_nonzeros, curve="PARDISO", point=f"{n:g}", order=n))
             if n > iterative_max:
                 continue
             m = frame.members(p, G=G, nu=NU, P=P)
@@ -264,7 +272,9 @@ def frame_stage(quick):
         notes=("Packings `pack(N, 'G', r_max=0.4/sqrt(N), theta=0.4, seed=1)` (kind G) and 'S', "
                "theta 0 (one size, frictionless: dense). G = 1e6, nu = 0.3, P = 0.01, "
                "self-weight. LDLT rows: the whole `frame.analyze` (median of 3 below 1e5, one run "
-               "at 1e5) for each ordering, and for 'auto' after 0, 1 and 2 refinement steps. "
+               "at 1e5) for each ordering, and for 'auto' after 0, 1 and 2 refinement steps; "
+               "PARDISO rows (where the [pardiso] extra is installed) the same with "
+               "solver='pardiso'. "
                "SuperLU and conjugate gradient (Jacobi, at tolerances 1e-4 .. 1e-12: the points "
                "of its curve) on the same matrix and load, errors recomputed from K, up to "
                f"N = {iterative_max:,}; their time is the solve alone (no assembly)."))
