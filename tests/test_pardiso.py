@@ -2,7 +2,8 @@
 the dense NumPy oracle and as SimplicialLDLT (the default), the same errors, and clear errors
 where it does not apply. pypardiso is part of the test extra, so CI runs every one of these; the
 test that needs it absent fakes its absence."""
-import os
+import importlib.util
+import platform
 
 import numpy as np
 import pytest
@@ -13,12 +14,14 @@ from frame_helpers import assert_same
 
 KW = dict(G=1e6, nu=0.3, P=0.01)
 
-needs_pardiso = pytest.mark.skipif(not _pardiso.available() and not os.environ.get("CI"),
+needs_pardiso = pytest.mark.skipif(not _pardiso.available(),
                                    reason="pypardiso is not installed (pip install '.[test]')")
 
 
-def test_ci_has_pardiso():
-    if os.environ.get("CI"):
+def test_the_test_extra_brings_pardiso():
+    # [test] includes [pardiso] on x86-64 (hypothesis comes only with [test]): a run installed
+    # from it, as CI's is, must not skip the tests below
+    if platform.machine() in ("x86_64", "AMD64") and importlib.util.find_spec("hypothesis"):
         assert _pardiso.available()
 
 
