@@ -132,3 +132,56 @@ def test_a_failed_descent_step_carries_the_packing_and_record(monkeypatch):
     with pytest.raises(stability.StabilityError, match="descent step") as e:
         granpack.settle(p, time_limit=600)
     assert e.value.record.stop_reason == "error" and e.value.packing.n == p.n
+
+
+def _steps_with(p, rotation, k, warm):
+    r, c = p.radii, p.centers.copy()
+    w = p.gs * np.pi * r**2
+    res = stability.check(p, rotation=rotation)
+    forces, us = (res.i, res.j, res.N), []
+    for _ in range(k):
+        u, gain, forces = _descent.step(c, r, p.width, p.walls, w, rotation,
+                                        float(np.tan(p.theta)), p.cohesion, forces, 60.0,
+                                        warm=warm)
+        c = c + u
+        assert brute_gaps(c, r, p.width, p.walls) >= -1e-9 and gain >= -1e-12
+        us.append(u)
+    return c, w
+
+
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+def test_warm_started_steps_keep_every_property(rotation, monkeypatch):
+    """Steps started from the previous step's basis (carried by contact) are LP optima too:
+    no overlap, no rise of the weight, the same work done as a cold step from the same state;
+    a carried basis that HiGHS refuses falls back to a cold solve."""
+    p = granpack.pack(200, "G", theta=0.0, seed=4)
+    warm = {}
+    c, w = _steps_with(p, rotation, 5, warm)
+    assert warm["col"] is not None
+    starts = []
+    real = stability._highs_solve
+
+    def spy(*args, **kw):
+        starts.append(kw.get("start") is not None)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(stability, "_highs_solve", spy)
+    q = granpack.Packing(c, p.radii, p.stop_code, p.supports, p.params)
+    res = stability.check(q, rotation=rotation, method="lp")
+    cold = _descent.step(c, p.radii, p.width, p.walls, w, rotation, 0.0, 0.0,
+                         (res.i, res.j, res.N), 60.0)
+    starts.clear()
+    hot = _descent.step(c, p.radii, p.width, p.walls, w, rotation, 0.0, 0.0,
+                        (res.i, res.j, res.N), 60.0, warm=dict(warm))
+    assert starts[0]  # the carried basis was offered
+    assert hot[1] == pytest.approx(cold[1], rel=1e-7, abs=1e-12)  # the same optimal gain
+
+    def refusing(*args, **kw):
+        if kw.get("start") is not None:
+            raise stability.StabilityError("HiGHS refused the warm-start basis")
+        return real(*args, **kw)
+
+    monkeypatch.setattr(stability, "_highs_solve", refusing)
+    again = _descent.step(c, p.radii, p.width, p.walls, w, rotation, 0.0, 0.0,
+                          (res.i, res.j, res.N), 60.0, warm=dict(warm))
+    assert again[1] == pytest.approx(cold[1], rel=1e-7, abs=1e-12)

@@ -94,8 +94,35 @@ def _thresholds(n, i, j, gap, scale, mu, cohesion, forces):
     return np.where(gap <= TOUCH * scale, s + cohesion, 0.0)
 
 
+WARM = True  # descent steps start from the previous step's basis (False: cold, to compare)
+_BASIC, _LOWER = 1, 0  # HighsBasisStatus codes
+
+
+def _carry(prev_key, prev_status, key, default):
+    """Statuses of the previous step's rows or columns keyed by contact, for this step's."""
+    out = np.full(key.size, default, np.int8)
+    if prev_key.size:
+        order = np.argsort(prev_key, kind="stable")
+        pos = np.minimum(np.searchsorted(prev_key[order], key), prev_key.size - 1)
+        found = prev_key[order][pos] == key
+        out[found] = prev_status[order[pos[found]]]
+    return out
+
+
+def _mapped(warm, key, nu, m, mf):
+    """The previous step's basis on this step's LP: contacts and their friction rows matched by
+    pair; a new contact's row starts basic (inactive), its friction unknown at 0."""
+    (pk, pf), col, row, pm, pmf = warm["key"], warm["col"], warm["row"], warm["m"], warm["mf"]
+    rows = np.concatenate([_carry(pk, row[:pm], key[0], _BASIC),
+                           _carry(pf, row[pm:pm + pmf], key[1], _BASIC),
+                           _carry(pf, row[pm + pmf:pm + 2 * pmf], key[1], _BASIC),
+                           row[pm + 2 * pmf:]])
+    cols = np.concatenate([col[:nu], _carry(pf, col[nu:], key[1], _LOWER)])
+    return cols, rows
+
+
 def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, time_limit,
-         periodic=False):
+         periodic=False, warm=None):
     """One descent step: returns (displacements (n, 2), relative gain, normal forces of the LP's
     duals as (i, j, N))."""
     import scipy.sparse as sp
@@ -155,18 +182,32 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
     cost = np.concatenate([work, s[fr] * fs / K])
     lower = np.concatenate([np.full(nu, -np.inf), np.zeros(mf)])
     upper = np.full(nu + mf, np.inf)
-    out = {}
     # The dual simplex is the fastest here (0.03-0.5 s a step at 300 disks), but on a degenerate
     # step it can pivot for minutes (10^6 pivots, measured with split variables): past a pivot
     # budget the interior point with crossover decides instead.
-    for method, options in (("simplex", (("simplex_iteration_limit", 5 * (nrow + nu + mf)),)),
-                            ("ipm", ())):
-        status, x = stability._highs_solve(
-            A, row_lo, lower, upper, cost, time_limit, method, out=out,
-            row_upper=row_up,
-            options=(("primal_feasibility_tolerance", 1e-10),) + options)
-        if status != "Iteration limit reached":
+    # Consecutive steps differ a little: the previous step's basis, carried over by contact,
+    # starts the simplex (bench/results/descent-warm.md: 0.36-0.96 of the cold time where the
+    # descent runs). A warm start that fails to decide is retried cold.
+    pair = i.astype(np.int64) * (n + 4) + (j.astype(np.int64) + 4)
+    key = (pair, pair[fr])
+    start = None
+    if warm is not None and warm.get("col") is not None and warm["nu"] == nu:
+        start = _mapped(warm, key, nu, m, mf)
+    attempts = [("simplex", start), ("simplex", None), ("ipm", None)] if start is not None else \
+        [("simplex", None), ("ipm", None)]
+    for method, basis in attempts:
+        options = (("simplex_iteration_limit", 5 * (nrow + nu + mf)),) if method == "simplex" else ()
+        out = {}
+        try:
+            status, x = stability._highs_solve(
+                A, row_lo, lower, upper, cost, time_limit, method, out=out, row_upper=row_up,
+                start=basis, options=(("primal_feasibility_tolerance", 1e-10),) + options)
+        except stability.StabilityError:  # HiGHS refused the carried basis
+            status, x = "Not Set", None
+        if status in ("Optimal", "Time limit reached"):
             break
+    if warm is not None:
+        warm.update(key=key, col=out.get("col"), row=out.get("row"), nu=nu, m=m, mf=mf)
     if status != "Optimal":
         raise stability.StabilityError(f"settle: HiGHS could not solve a descent step: "
                                        f"{stability.status_text(status)}; the packing is not "
@@ -235,6 +276,7 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
     forces = (res.i, res.j, res.N)
     moved = np.zeros(packing.n, bool)
     current, since = packing, 0
+    warm = {}
 
     def checked():
         nonlocal current, res, since
@@ -256,7 +298,8 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
             if left <= 0:  # the packing as last checked
                 return current, res, "time_limit"
             u, gain, forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
-                                   packing.cohesion, forces, left, packing.periodic)
+                                   packing.cohesion, forces, left, packing.periodic,
+                                   warm=warm if WARM else None)
             c = c + u
             if packing.periodic:  # back into [0, width)
                 c[:, 0] = np.mod(c[:, 0], packing.width)
