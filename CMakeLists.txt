@@ -39,6 +39,7 @@ add_library(granpack_core STATIC
   cpp/src/ordering.cpp
   cpp/src/deposition.cpp
   cpp/src/contacts.cpp
+  cpp/src/measure.cpp
   cpp/src/settle.cpp
   cpp/src/dynamics.cpp
   cpp/src/certify.cpp
@@ -65,7 +66,8 @@ pybind11_add_module(_core MODULE
   cpp/bindings/bind_frame.cpp
   cpp/bindings/bind_settle.cpp
   cpp/bindings/bind_dynamics.cpp
-  cpp/bindings/bind_certify.cpp)
+  cpp/bindings/bind_certify.cpp
+  cpp/bindings/bind_measure.cpp)
 target_link_libraries(_core PRIVATE granpack_core)
 install(TARGETS _core DESTINATION granpack)
 if(GRANPACK_METIS)

@@ -45,7 +45,7 @@ def main(argv):
         rows.append((name, median_time(f, reps)))
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                          cwd=Path(__file__).parent).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--", "python"], capture_output=True,
+    dirty = subprocess.run(["git", "status", "--porcelain", "--", ":/python", ":/cpp"], capture_output=True,
                            text=True, cwd=Path(__file__).parent).stdout.strip()
     lines = [f"## {date.today()}, {platform.node()}, commit {rev}{' + working tree' if dirty else ''}",
              "", f"`python bench/measure_speed.py {' '.join(argv)}`; pack({n}, \"G\", r_max="

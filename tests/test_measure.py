@@ -117,6 +117,54 @@ def test_rattlers_cascade():
     assert z["rattler_fraction"] == 0.4
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_rattlers_against_peeling_rounds(seed):
+    """Rattlers against their definition, peeled in rounds (every disk with fewer than two
+    contacts with what remains goes at once), on random packings with and without friction and
+    on a hanging chain whose disks become rattlers one at a time."""
+    from granpack import oracle
+
+    rng = np.random.default_rng(seed)
+    p = granpack.pack(int(rng.integers(20, 300)), ["S", "M", "G"][seed % 3], r_max=0.05,
+                      theta=[0.0, 0.4][seed % 2], seed=seed)
+    if seed == 0:  # a column on a floor disk propped by a neighbour: each round frees its top link
+        r = 0.05
+        p = hand_packing([[0.5, r + 2 * r * k] for k in range(8)] + [[0.6, r]], [r] * 9)
+    pairs = [(a, b) for a, b, _ in oracle.frame.contacts(p)]
+    alive = set(range(p.n))
+    rounds = 0
+    while True:
+        count = {a: 0 for a in alive}
+        for a, b in pairs:
+            if a in alive and (b < 0 or b in alive):
+                count[a] += 1
+                if b >= 0:
+                    count[b] += 1
+        drop = {a for a in alive if count[a] < 2}
+        if not drop:
+            break
+        alive -= drop
+        rounds += 1
+    expected = [k not in alive for k in range(p.n)]
+    assert measure.rattlers(p).tolist() == expected
+    if seed == 0:
+        assert rounds == 7 and expected == [False] + [True] * 7 + [False]
+
+
+def test_first_hits_breaks_exact_ties_by_the_highest_index():
+    from granpack._rays import first_hits
+
+    # two disks whose rims meet exactly under the one ray, at x = 0.5 (all values binary fractions)
+    for order in ([0.375, 0.625], [0.625, 0.375]):
+        c = np.array([[order[0], 0.25], [order[1], 0.25]])
+        pos, hit, where = first_hits(c, np.array([0.125, 0.125]), "top", 0.0, 1.0, 1.0)
+        assert pos.tolist() == [0.5] and hit.tolist() == [1] and where.tolist() == [0.25]
+    # a disk listed twice: every ray it meets is a tie, won by the later copy
+    c = np.array([[0.5, 0.25], [0.3, 0.1], [0.5, 0.25]])
+    _, hit, _ = first_hits(c, np.array([0.125, 0.05, 0.125]), "top", 0.0, 1.0, 0.01)
+    assert set(hit[hit >= 0].tolist()) <= {1, 2} and (hit == 2).sum() > 20
+
+
 def brute_force_pairs(p, rel=1e-9):
     """Touching disk pairs by checking every pair (no index, no package code)."""
     c, r = p.centers, p.radii

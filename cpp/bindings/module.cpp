@@ -9,6 +9,7 @@ void bind_frame(py::module_& m);
 void bind_settle(py::module_& m);
 void bind_dynamics(py::module_& m);
 void bind_certify(py::module_& m);
+void bind_measure(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "granpack's compiled core (private: use the granpack package)";
@@ -18,4 +19,5 @@ PYBIND11_MODULE(_core, m) {
   bind_settle(m);
   bind_dynamics(m);
   bind_certify(m);
+  bind_measure(m);
 }

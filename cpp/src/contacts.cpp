@@ -61,6 +61,10 @@ ContactList find_contacts(const double* c, const double* r, size_t n, double wid
     xs.resize(n);
     for (size_t k = 0; k < n; ++k) xs[k] = c[2 * by_x[k]];
   }
+  // A packing has about 1.5 contacts per disk (2-2.5 with a crystal's): reserved, not regrown.
+  for (auto* v : {&out.nx, &out.ny, &out.gap}) v->reserve(2 * n);
+  out.i.reserve(2 * n);
+  out.j.reserve(2 * n);
   auto add = [&](int64_t i, int64_t j, double nx, double ny, double gap) {
     out.i.push_back(i);
     out.j.push_back(j);

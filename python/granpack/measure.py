@@ -1,4 +1,4 @@
-"""Measurements on a packing (SPEC section 4), vectorised with NumPy.
+"""Measurements on a packing (SPEC section 4): NumPy, and C++ where a loop runs over disks or contacts.
 
 The default measuring window, used everywhere (void ratio, reproduce, sweeps): the full box
 width (with walls off, the horizontal extent of the disks) and heights from the floor up to
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from . import _validate
+from . import _core, _validate
 from ._rays import first_hits
 
 WINDOW_RULE = "full width x [0, median surface height - 4 r_max]"
@@ -282,17 +282,7 @@ def rattlers(packing, contacts=None) -> np.ndarray:
     True
     """
     c = packing.contacts() if contacts is None else contacts
-    disk = c.j >= 0
-    ii, jj = c.i[disk], c.j[disk]
-    boundary = np.bincount(c.i[~disk], minlength=packing.n)
-    alive = np.ones(packing.n, bool)
-    while True:
-        both = alive[ii] & alive[jj]
-        count = boundary + np.bincount(ii[both], minlength=packing.n) + np.bincount(jj[both], minlength=packing.n)
-        drop = alive & (count < 2)
-        if not drop.any():
-            return ~alive
-        alive &= ~drop
+    return _core.rattlers(packing.n, c.i, c.j)
 
 
 def coordination(packing, contacts=None) -> dict:
