@@ -43,8 +43,8 @@ def assert_consistent(p, res, rotation):
     assert (np.abs(res.T) <= res.N * np.tan(p.theta) + p.cohesion + 1e-12 * w.max()).all()
 
 
-def test_settle_marks_bounds_in_its_record(monkeypatch):
-    monkeypatch.setattr(stability, "_RELAX_ABOVE", 100)
+def test_settle_marks_bounds_in_its_record():
+    """Locked: the rounds' checks are bounds at any size (the interior point without crossover)."""
     p = granpack.pack(300, "S", r_max=0.04, theta=0.4, seed=1)
     q, rec = settle(p, rotation="locked")
     assert rec.converged and stability.check(q, rotation="locked").stable
@@ -60,9 +60,9 @@ def test_exact_must_be_a_bool(bad):
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_the_interior_point_gives_a_bound_where_the_dual_does_not_apply(seed, monkeypatch):
-    """rotation locked has no dual route: without crossover, with the slack recomputed."""
-    monkeypatch.setattr(stability, "_RELAX_ABOVE", 200)
+def test_the_interior_point_gives_a_bound_where_the_dual_does_not_apply(seed):
+    """rotation locked has no dual route: without crossover, with the slack recomputed (at any
+    size: the default); rotation free, 250 disks: the exact route."""
     p = granpack.pack(250, "S", r_max=0.04, theta=0.3 + 0.1 * seed, seed=seed)
     res = stability.check(p, rotation="locked", exact=False)
     stable, unbalanced = oracle.check(p, "locked")
@@ -78,7 +78,7 @@ def test_the_interior_point_gives_a_bound_where_the_dual_does_not_apply(seed, mo
 def test_a_warm_start_that_does_not_apply_leaves_the_interior_point_alone(rotation, monkeypatch):
     """Settling's later rounds: no feasibility LP, the slack LP without crossover decides; a
     stable verdict still carries verified forces."""
-    monkeypatch.setattr(stability, "_RELAX_ABOVE", 150)
+    monkeypatch.setattr(stability, "_RELAX_ABOVE", {"locked": 150, "free": 150})
     p = granpack.pack(200, "S", r_max=0.04, theta=0.4, seed=3)
     q, _ = settle(p, rotation=rotation)
     stable_q = stability.check(q, rotation=rotation)
@@ -93,9 +93,10 @@ def test_a_warm_start_that_does_not_apply_leaves_the_interior_point_alone(rotati
     assert again.stable and again.exact and again.certificate.ok
 
 
-def test_up_to_5000_disks_exact_false_changes_nothing():
+def test_up_to_5000_disks_exact_false_changes_nothing_with_rotation_free(monkeypatch):
     p = granpack.pack(300, "S", r_max=0.04, theta=0.4, seed=1)
-    for rotation in ("locked", "free"):
+    monkeypatch.setattr(stability, "_RELAX_ABOVE", {"locked": 5000, "free": 5000})
+    for rotation in ("locked", "free"):  # (locked only under this threshold)
         a = stability.check(p, rotation=rotation)
         b = stability.check(p, rotation=rotation, exact=False)
         assert b.exact and a.unbalanced == b.unbalanced and (a.unstable == b.unstable).all()

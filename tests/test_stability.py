@@ -253,6 +253,9 @@ def test_settle_with_warm_starts_gets_the_same_answers(rotation, monkeypatch):
         return r
 
     monkeypatch.setattr(stability, "check", spy)
+    # Locked rounds check by the interior point at any size (no basis to carry): the vertex
+    # route, which the warm start belongs to, is what is tested here.
+    monkeypatch.setattr(stability, "_RELAX_ABOVE", {"locked": 5000, "free": 5000})
     # Seeds whose settling has late rounds with few changes (free seed 7: 7 of 8 rounds).
     for seed in (3, 5) if rotation == "locked" else (3, 7):
         granpack.settle(granpack.pack(250, "S", theta=0.4, seed=seed), rotation=rotation,

@@ -105,8 +105,8 @@ class SettleRecord:
         One entry per row of the record, as above.
     exact : ndarray of bool
         False where that row's ``unbalanced`` is an upper bound: settling checks with
-        ``check(exact=False)``, which on more than 5000 disks proved unstable may solve the
-        slack LP without crossover (the verdict stays exact).
+        ``check(exact=False)``, which on a packing proved unstable (rotation free: of more than
+        5000 disks) may solve the slack LP without crossover (the verdict stays exact).
     converged : bool
         Whether the returned packing is stable.
     stop_reason : str
@@ -316,7 +316,7 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     t0 = time.perf_counter()
     try:
         # The rounds need the unstable disks and their imbalances, not the optimum: a bound
-        # will do (the slack LP by the interior point without crossover, above 5000 disks)
+        # will do (the slack LP by the interior point without crossover: locked, or above 5000 disks)
         res = stability.check(packing, rotation=rotation, time_limit=time_limit, exact=False)
     except stability.StabilityError as e:
         e.packing, e.record = packing, None  # not even the first check finished

@@ -646,7 +646,11 @@ def _slack_problem(As, lo, up, w):
     return S, lo2, up2, np.concatenate([np.zeros(As.shape[1]), w, w])
 
 
-_RELAX_ABOVE = 5000  # disks: check(exact=False) may skip the vertex only above this
+# check(exact=False) may skip the vertex only above this many disks. Locked: at any size (the
+# vertex's basis warm-starts the next round, but the interior point's wider unstable set settles
+# in fewer rounds: 1.5-7x faster settles at 1000-3000 disks, bench/results/settle-relax.md);
+# free: above 5000 (its rounds were as fast or slower with the interior point there).
+_RELAX_ABOVE = {"locked": 0, "free": 5000}
 
 
 def _slack_interior(A, b, lo, up, w, time_limit):
@@ -828,8 +832,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         vertex the simplex reaches.
     exact : bool, default True
         False (what settling uses: it needs the unstable disks and their imbalances, not the
-        optimum): on more than 5000 disks proved unstable by the feasibility LP, where the
-        dual simplex would not solve the slack LP (rotation "locked", or a ``warm`` given), it
+        optimum): on a packing proved unstable by the feasibility LP (with rotation "free":
+        of more than 5000 disks), where the dual simplex would not solve the slack LP
+        (rotation "locked", or a ``warm`` given), it
         is solved by the interior point without crossover (20x faster on a nearly stable
         2*10^4-disk packing); with a ``warm`` start that does not apply, that interior point
         decides without the feasibility LP, and if it leaves no slack its forces must pass the
@@ -931,9 +936,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                                       weight, total, timings, t0)
         if proved is not None:
             return proved
-    # Up to _RELAX_ABOVE disks the exact route costs little and its vertex lets the next round
-    # start warm (an interior point leaves no basis), so exact=False changes nothing there.
-    exact = exact or n <= _RELAX_ABOVE
+    # Up to _RELAX_ABOVE disks (rotation free) the exact route costs little and its vertex lets
+    # the next round start warm (an interior point leaves no basis): exact=False changes nothing.
+    exact = exact or n <= _RELAX_ABOVE[rotation]
     # exact=False with a warm start that does not apply (settling's later rounds, nearly
     # stable): the interior point's slack LP decides alone (the feasibility LP first cost as
     # much again: 5.5 s + 6.5 s a round at 2*10^4 disks)
