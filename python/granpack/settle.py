@@ -87,6 +87,11 @@ from .packing import EXTERNAL, FLOOR, Packing
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
 _DRIVE_TOL = 1e-9  # a horizontal drive below this fraction of a disk's weight does not slide it
 _RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of its radius
+# A frictionless, cohesionless packing with rotation locked keeps the exact rounds (vertex) up to
+# this many disks: its rounds never end stable (the descent does), and the interior point's
+# wider unstable sets churn it looser meanwhile (pack(400, "S", theta=0, seed=1) with HiGHS's
+# IPX: potential energy 0.7888 after settling, 0.7531 with the vertex, 0.7798 as deposited).
+_EXACT_FRICTIONLESS_UP_TO = 5000
 
 
 @dataclass(frozen=True, repr=False)
@@ -106,7 +111,9 @@ class SettleRecord:
     exact : ndarray of bool
         False where that row's ``unbalanced`` is an upper bound: settling checks with
         ``check(exact=False)``, which on a packing proved unstable (rotation free: of more than
-        5000 disks) may solve the slack LP without crossover (the verdict stays exact).
+        5000 disks) may solve the slack LP without crossover (the verdict stays exact); a
+        frictionless, cohesionless packing of at most 5000 disks with rotation locked is
+        checked exactly.
     converged : bool
         Whether the returned packing is stable.
     stop_reason : str
@@ -313,11 +320,13 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     if packing.n == 0:
         raise ValueError("packing has no disks: there is nothing to settle")
     packing = _rigid(packing)
+    bound = not (rotation == "locked" and packing.theta == 0 and packing.cohesion == 0
+                 and packing.n <= _EXACT_FRICTIONLESS_UP_TO)
     t0 = time.perf_counter()
     try:
         # The rounds need the unstable disks and their imbalances, not the optimum: a bound
         # will do (the slack LP by the interior point without crossover: locked, or above 5000 disks)
-        res = stability.check(packing, rotation=rotation, time_limit=time_limit, exact=False)
+        res = stability.check(packing, rotation=rotation, time_limit=time_limit, exact=not bound)
     except stability.StabilityError as e:
         e.packing, e.record = packing, None  # not even the first check finished
         raise
@@ -385,7 +394,8 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         try:
             if left <= 0:
                 raise stability.StabilityError("out of time")
-            res = stability.check(trial, rotation=rotation, time_limit=left, warm=res, exact=False)
+            res = stability.check(trial, rotation=rotation, time_limit=left, warm=res,
+                                  exact=not bound)
         except stability.StabilityError as e:
             if time.perf_counter() - t0 < time_limit:
                 e.packing, e.record = current, _record(rows, res, "error", rotation)
