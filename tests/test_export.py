@@ -158,6 +158,12 @@ def test_vtk_generic_contact_arrays(packings, tmp_path):
     s = Stability(True, c.i, c.j, c.normal, rng.random(len(c)), rng.random(len(c)), "optimal")
     m = meshio.read(export.vtk(p, tmp_path / "st.vtu", forces=s))
     np.testing.assert_array_equal(m.cell_data["N"][block], s.N)
+    # neither a mapping nor an object with attributes, or a frame that is not a FrameResult
+    with pytest.raises(ValueError, match="forces must be a mapping .* got ndarray"):
+        export.vtk(p, tmp_path / "x.vtu", forces=np.zeros(3))
+    with pytest.raises(ValueError, match="frame must be a FrameResult .* got int"):
+        export.vtk(p, tmp_path / "x.vtu", frame=3)
+    assert not (tmp_path / "x.vtu").exists()
     np.testing.assert_array_equal(m.cell_data["normal"][block], s.normal)
     assert "status" not in m.cell_data and "stable" not in m.cell_data
     with pytest.raises(ValueError, match="contact pairs"):

@@ -170,6 +170,27 @@ def test_bad_input():
     bad = make([(0.3, 0.05), (0.37, 0.05)], [0.05, 0.05])
     with pytest.raises(ValueError, match="overlaps disk 1 by 0.03"):
         stability.check(bad)
+    with pytest.raises(ValueError, match="time_limit must be a real number, got '1'"):
+        stability.check(p, time_limit="1")
+
+
+@pytest.mark.parametrize("scale", [1e151, 1e300, 1e-160, 1e-300, 5e-324])
+def test_loads_beyond_double_precision_are_refused(scale):
+    """Squares of loads near 1e300 overflow and of 1e-300 underflow. Before: 1e160 failed with
+    "lo must be <= hi", 1e-160 gave unbalanced 1.414221 for 1.414214, 1e-165 "every disk's
+    load is zero". Within the range the verdict is the same as at 1."""
+    p = granpack.pack(20, "S", r_max=0.08, theta=0.3, seed=3)
+    ref = stability.check(p, loads=np.full((p.n, 3), 1.0))
+    assert not ref.stable
+    for rot in ("locked", "free"):
+        with pytest.raises(ValueError, match=r"loads: the largest component .* 1e-150 to 1e\+150"):
+            stability.check(p, rotation=rot, loads=np.full((p.n, 3), scale))
+    for edge in (1e150 / 20, 1e-150):  # (free: M / r is 20 times larger at r = 0.05)
+        r = stability.check(p, loads=np.full((p.n, 3), edge))
+        assert not r.stable and abs(r.unbalanced - ref.unbalanced) <= 1e-9
+    heavy = granpack.deposit([0.1, 0.1], [0.5, 0.55], gs=1e300)
+    with pytest.raises(ValueError, match=r"self-weight \(gs = 1e\+300\)"):
+        stability.check(heavy)
 
 
 def test_an_lp_highs_cannot_finish_is_an_error():

@@ -9,6 +9,8 @@ import numpy as np
 
 def real(name: str, value, *, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
     """A finite real scalar within [lo, hi] (or open at either end)."""
+    if isinstance(value, (str, bytes)):  # float() would read "1", a likely mix-up of arguments
+        raise ValueError(f"{name} must be a real number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

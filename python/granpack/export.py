@@ -515,8 +515,11 @@ def _contact_arrays(forces, pairs):
         items = dict(forces)
     elif dataclasses.is_dataclass(forces):
         items = {f.name: getattr(forces, f.name) for f in dataclasses.fields(forces)}
-    else:
+    elif hasattr(forces, "__dict__"):
         items = {k: v for k, v in vars(forces).items() if not k.startswith("_")}
+    else:
+        raise ValueError(f"forces must be a mapping of per-contact arrays or an object with "
+                         f"array attributes (a StabilityResult), got {type(forces).__name__}")
     if pairs is not None:
         i, j = (np.asarray(a) for a in (pairs if not hasattr(pairs, "i") else (pairs.i, pairs.j)))
     elif "i" in items and "j" in items:
@@ -594,7 +597,10 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
         raise ValueError("give frame= or forces=, not both")
     if frame is not None:
         u = np.asarray(getattr(frame, "u", np.zeros((0, 3))))
-        if not hasattr(frame, "i") or u.shape[0] != p.n:
+        if not hasattr(frame, "i") or not hasattr(frame, "u"):
+            raise ValueError(f"frame must be a FrameResult of this packing ({p.n} disks), got "
+                             f"{type(frame).__name__}")
+        if u.shape[0] != p.n:
             raise ValueError(f"frame must be a FrameResult of this packing ({p.n} disks), got one "
                              f"of {u.shape[0]} disks")
         i, j = frame.i, frame.j

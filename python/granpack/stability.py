@@ -173,12 +173,21 @@ def _weights_and_loads(packing, loads):
         raise ValueError(f"loads: {e}") from None
 
 
-def _load_scale(f, radii, dof):
+_LOAD_RANGE = (1e-150, 1e150)  # largest load (moment / r) check accepts: squares stay normal
+
+
+def _load_scale(f, radii, dof, what="loads"):
     """Each disk's load scale: the norm of its applied load (Fx, Fy[, M / r]); for a disk with
     no load of its own, the mean over the loaded ones."""
     g = f[:, :dof].copy()
     if dof == 3:
         g[:, 2] /= radii
+    big = float(np.abs(g).max())
+    if big > _LOAD_RANGE[1] or 0 < big < _LOAD_RANGE[0]:
+        raise ValueError(f"{what}: the largest component (a force, or a moment over the disk's "
+                         f"radius) is {big:.3g}; check takes loads of {_LOAD_RANGE[0]:g} to "
+                         f"{_LOAD_RANGE[1]:g} (their squares must stay within double precision): "
+                         "scale them")
     s = np.sqrt((g * g).sum(axis=1))
     mean = float(s[s > 0].mean()) if np.any(s > 0) else 0.0
     if mean == 0.0:
@@ -903,7 +912,8 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     refuse_overlaps(packing, c, tol, "check: packing")
     A, lower, upper, cols = assemble(packing, c, rotation)
     n, m, dof = packing.n, len(c), A.shape[0] // packing.n
-    weight = _load_scale(f, packing.radii, dof)
+    weight = _load_scale(f, packing.radii, dof, "loads" if loads is not None else
+                         f"self-weight (gs = {packing.gs:g})")
     total = float(weight.sum())
     wbar = total / n  # forces in units of the mean load ...
     row_w = np.repeat(weight, dof)  # ... and each disk's rows over its own load, so that
