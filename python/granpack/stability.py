@@ -812,7 +812,8 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         roll (a moment equation per disk).
     loads : optional
         None (self-weight) or what ``granpack.loads.nodal`` takes (Loads or an (N, 3) array of
-        Fx, Fy, M).
+        Fx, Fy, M). The largest component (moments over the radius) must lie between 1e-150 and
+        1e150, so that sums of squares stay in double precision (else a ValueError).
     time_limit : float, default 3600.0
         Seconds per LP.
     method : {"auto", "lp", "simplex", "ipm", "dual"}, default "auto"
