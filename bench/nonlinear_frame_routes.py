@@ -247,7 +247,8 @@ def nested(net, inner=30, outer=200, floor=1e-3, tol=1e-10):
 
     for it in range(1, outer + 1):
         for _ in range(inner):
-            g, delta = loc.internal(u, Lt)[0] - loc.f, loc.internal(u, Lt)[1]
+            F, delta = loc.internal(u, Lt)[:2]
+            g = F - loc.f
             if np.linalg.norm(g) / nf < 1e-12:
                 break
             kt = np.maximum(1.5 * net.k0 ** 1.5 * np.sqrt(np.maximum(delta, 0)), kf)

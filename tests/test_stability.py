@@ -185,7 +185,7 @@ def test_loads_beyond_double_precision_are_refused(scale):
     for rot in ("locked", "free"):
         with pytest.raises(ValueError, match=r"loads: the largest component .* 1e-150 to 1e\+150"):
             stability.check(p, rotation=rot, loads=np.full((p.n, 3), scale))
-    for edge in (1e150 / 20, 1e-150):  # (free: M / r is 20 times larger at r = 0.05)
+    for edge in (1e150 / 20, 1e-150):  # (rotation locked: the forces alone count)
         r = stability.check(p, loads=np.full((p.n, 3), edge))
         assert not r.stable and abs(r.unbalanced - ref.unbalanced) <= 1e-9
     heavy = granpack.deposit([0.1, 0.1], [0.5, 0.55], gs=1e300)

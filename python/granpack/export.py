@@ -596,10 +596,10 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     if frame is not None and forces is not None:
         raise ValueError("give frame= or forces=, not both")
     if frame is not None:
-        u = np.asarray(getattr(frame, "u", np.zeros((0, 3))))
         if not hasattr(frame, "i") or not hasattr(frame, "u"):
             raise ValueError(f"frame must be a FrameResult of this packing ({p.n} disks), got "
                              f"{type(frame).__name__}")
+        u = np.asarray(frame.u)
         if u.shape[0] != p.n:
             raise ValueError(f"frame must be a FrameResult of this packing ({p.n} disks), got one "
                              f"of {u.shape[0]} disks")
