@@ -44,6 +44,7 @@ add_library(granpack_core STATIC
   cpp/src/dynamics.cpp
   cpp/src/certify.cpp
   cpp/src/feasibility.cpp
+  cpp/src/local_check.cpp
   cpp/src/frame.cpp)
 target_include_directories(granpack_core PUBLIC cpp/include)
 target_link_libraries(granpack_core PUBLIC Eigen3::Eigen)

@@ -1,11 +1,14 @@
 """settle against N: pack(N, "S", theta=0.4, seed=1) (the README's scene) settled with each
 rotation, at most LIMIT = 600 s each. Columns: rounds, time (the median over the repeats),
-stop reason, how the final check proved the result (the splitting route, or the LP), and its
-time (median).
+stop reason, how the final check proved the result (the splitting route, the LP, or the
+regional check of granpack._regional), and its time (median).
 
-    python bench/settle_scale.py [N ...] [--free-above K] [--reps R]  # default 1000 10000,
-                                              # 1 rep; writes bench/results/settle-scale.md
-    (--free-above K: above K disks, rotation "free" only)
+    python bench/settle_scale.py [N ...] [--free-above K] [--reps R] [--square] [--global] [--limit S]
+        # default 1000 10000, 1 rep; writes bench/results/settle-scale.md
+        # (settle-scale-square.md with --square; -global added with --global)
+    (--free-above K: above K disks, rotation "free" only; --square: r_max = 0.8 / sqrt(N), a
+    box about as wide as the packing is tall instead of the README's 12.5-disk column;
+    --global: every round checked globally, granpack.settle's regional rounds off)
 """
 from __future__ import annotations
 
@@ -35,10 +38,21 @@ def main(argv):
         k = argv.index("--reps")
         reps = int(argv[k + 1])
         argv = argv[:k] + argv[k + 2:]
+    global LIMIT
+    if "--limit" in argv:
+        k = argv.index("--limit")
+        LIMIT = float(argv[k + 1])
+        argv = argv[:k] + argv[k + 2:]
+    square = "--square" in argv
+    glob = "--global" in argv
+    argv = [a for a in argv if a not in ("--square", "--global")]
+    if glob:
+        import importlib
+        importlib.import_module("granpack.settle")._REGIONAL_ABOVE = float("inf")
     sizes = [int(float(a)) for a in argv] or [1000, 10000]
     rows = []
     for n in sizes:
-        p = granpack.pack(n, "S", theta=0.4, seed=1)
+        p = granpack.pack(n, "S", theta=0.4, seed=1, r_max=0.8 / n**0.5 if square else None)
         for rot in ("free",) if n > free_above else ("free", "locked"):
             times, finals = [], []
             for _ in range(reps):
@@ -57,8 +71,8 @@ def main(argv):
             if rec is None:
                 continue
             tm = rec.final.timings
-            how = "splitting" if "splitting" in tm and "feasibility" not in tm and "slack" not in tm \
-                else "LP"
+            how = "regional" if "regional" in tm else "splitting" if "splitting" in tm and \
+                "feasibility" not in tm and "slack" not in tm else "LP"
             rows.append((n, rot, rec.rounds, f"{statistics.median(times):.1f}" + (f" ({min(times):.1f}-{max(times):.1f})" if reps > 1 else ""),
                          rec.stop_reason, how,
                          f"{statistics.median(finals):.2f}"))
@@ -70,7 +84,8 @@ def main(argv):
              "| N | rotation | rounds | s | stop reason | final check by | final check s |",
              "|---:|---|---:|---:|---|---|---:|"]
     lines += ["| " + " | ".join(str(v) for v in r) + " |" for r in rows]
-    out = Path(__file__).parent / "results" / "settle-scale.md"
+    name = "settle-scale" + ("-square" if square else "") + ("-global" if glob else "")
+    out = Path(__file__).parent / "results" / f"{name}.md"
     out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

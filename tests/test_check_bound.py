@@ -79,6 +79,7 @@ def test_a_warm_start_that_does_not_apply_leaves_the_interior_point_alone(rotati
     """Settling's later rounds: no feasibility LP, the slack LP without crossover decides; a
     stable verdict still carries verified forces."""
     monkeypatch.setattr(stability, "_RELAX_ABOVE", {"locked": 150, "free": 150})
+    monkeypatch.setattr(stability, "_LOCAL_UP_TO", 0)  # (that pass: tests/test_local_check.py)
     p = granpack.pack(200, "S", r_max=0.04, theta=0.4, seed=3)
     q, _ = settle(p, rotation=rotation)
     stable_q = stability.check(q, rotation=rotation)

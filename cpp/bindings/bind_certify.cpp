@@ -1,4 +1,5 @@
-// Thin binding of the certificate's two solves (granpack/certify.hpp), GIL released.
+// Thin binding of the certificate's solves (granpack/certify.hpp, feasibility.hpp) and of
+// the disks' own slack LPs (granpack/local_check.hpp), GIL released.
 #include <exception>
 
 #include <pybind11/numpy.h>
@@ -7,6 +8,7 @@
 #include "arrays.hpp"
 #include "granpack/certify.hpp"
 #include "granpack/feasibility.hpp"
+#include "granpack/local_check.hpp"
 
 namespace py = pybind11;
 using namespace granpack_bind;
@@ -128,9 +130,29 @@ py::tuple find_feasible(const In<int64_t>& indptr, const In<int64_t>& indices,
   return py::make_tuple(to_numpy(x), report);
 }
 
+py::tuple local_slack(const In<int64_t>& indptr, const In<int64_t>& indices, const In<double>& values,
+                      int64_t rows, const In<double>& b, const In<double>& hi, int block) {
+  const auto cols = static_cast<size_t>(indptr.size() - 1);
+  if (indptr.size() < 1 || rows < 0 || b.size() != rows || static_cast<size_t>(hi.size()) != cols ||
+      indices.size() != values.size() || indptr.data()[cols] != indices.size())
+    throw std::invalid_argument("local_slack: inconsistent matrix, b or hi");
+  granpack::LocalSlack out;
+  {
+    py::gil_scoped_release release;
+    out = granpack::local_slack(static_cast<size_t>(rows), cols, indptr.data(), indices.data(),
+                                values.data(), b.data(), hi.data(), block);
+  }
+  return py::make_tuple(to_numpy(out.optimum), to_numpy(out.signed_slack), to_numpy(out.x),
+                        out.undecided);
+}
+
 }  // namespace
 
 void bind_certify(py::module_& m) {
+  m.def("local_slack", &local_slack, py::arg("indptr"), py::arg("indices"), py::arg("values"),
+        py::arg("rows"), py::arg("b"), py::arg("hi"), py::arg("block"),
+        "Each disk's own least slack (granpack/local_check.hpp): returns (optimum per disk, "
+        "signed slack per row, x on each column's first and second disk, undecided).");
   m.def("find_feasible", &find_feasible, py::arg("indptr"), py::arg("indices"), py::arg("values"),
         py::arg("rows"), py::arg("b"), py::arg("lo"), py::arg("hi"), py::arg("max_iter"),
         py::arg("tol"), py::arg("relax"), py::arg("patience"), py::arg("memory") = 0,

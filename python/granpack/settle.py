@@ -64,6 +64,13 @@ is pushed to. Our choices where the SPEC is silent:
   from the disk that released it. A floor disk so released or stuck, with a drive, also
   releases the row of floor disks it touches on that side, each driven the same way (the check
   may put the imbalance on the first of a row, not on the one free to move).
+- A round that re-placed at most a fifth of a packing of more than 5000 disks is checked over
+  the region around the re-placed disks, the forces elsewhere held from the check before
+  (``granpack._regional``): a stable verdict there is proved on the whole packing by the
+  certificate; an unstable one is not a proof, so rounds that end on one are checked globally
+  before the descent or the end. A first check that proved the packing unstable by the disks'
+  own LPs (``stability.check``'s ``exact``, status "local") knows only some of the unstable
+  disks: every disk re-falls.
 - The rounds stop when the packing is stable, after ``max_rounds`` rounds, or when a disk stays
   stuck through more than _MAX_DEPTH levels (a repeated state counts as stuck: the rounds
   between would repeat forever); the descent then runs, at most ``max_steps`` steps.
@@ -81,7 +88,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core, _descent, _validate, contacts, stability
+from . import _core, _descent, _regional, _validate, contacts, stability
 from .packing import EXTERNAL, FLOOR, Packing
 
 _MAX_DEPTH = 6  # support levels a stuck disk may release below it before settling gives up
@@ -92,6 +99,11 @@ _RISE_TOL = 1e-9  # a pivot may not leave a disk higher than this fraction of it
 # wider unstable sets churn it looser meanwhile (pack(400, "S", theta=0, seed=1) with HiGHS's
 # IPX: potential energy 0.7888 after settling, 0.7531 with the vertex, 0.7798 as deposited).
 _EXACT_FRICTIONLESS_UP_TO = 5000
+# A round that re-placed at most this share of the disks of a packing of more than this many is
+# checked over the region around them (granpack._regional), the global check deciding only
+# where that cannot
+_REGIONAL_ABOVE = 5000
+_REGIONAL_SHARE = 0.2
 
 
 @dataclass(frozen=True, repr=False)
@@ -371,7 +383,9 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         push = _pushed_rows(res, floor, x, stuck[direction[stuck] != 0], direction)
         direction = np.where(direction != 0, direction, push).astype(np.int8)
         seeds = np.union1d(seeds, np.flatnonzero(push))
-        released = resting_on(current, seeds)
+        # A check that found its disks by their own LPs (status "local") knows only some of
+        # the unstable ones: every disk re-falls
+        released = np.arange(current.n) if res.status == "local" else resting_on(current, seeds)
         order, slide = _order(current, released, floor, direction)
         frictionless = np.ones(order.size, np.uint8) if rotation == "free" else \
             np.isin(order, seeds).astype(np.uint8)
@@ -394,8 +408,11 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         try:
             if left <= 0:
                 raise stability.StabilityError("out of time")
-            res = stability.check(trial, rotation=rotation, time_limit=left, warm=res,
-                                  exact=not bound)
+            new = None
+            if current.n > _REGIONAL_ABOVE and order.size <= _REGIONAL_SHARE * current.n:
+                new = _regional.check(trial, res, order, current.centers, rotation, left)
+            res = new if new is not None else stability.check(
+                trial, rotation=rotation, time_limit=left, warm=res, exact=not bound)
         except stability.StabilityError as e:
             if time.perf_counter() - t0 < time_limit:
                 e.packing, e.record = current, _record(rows, res, "error", rotation)
@@ -407,6 +424,24 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
                      res.exact))
         if progress is not None:
             progress(k, dict(zip(_ROW_KEYS, rows[-1])))
+    if reason != "time_limit" and not res.stable and res.status == "regional":
+        # A regional "unstable" is not a proof (the forces outside the region were held): the
+        # global check decides before the descent or the end
+        left = time_limit - (time.perf_counter() - t0)
+        try:
+            if left <= 0:
+                raise stability.StabilityError("out of time")
+            res = stability.check(current, rotation=rotation, time_limit=left, exact=not bound)
+        except stability.StabilityError as e:
+            if time.perf_counter() - t0 < time_limit:
+                e.packing, e.record = current, _record(rows, res, "error", rotation)
+                raise
+            reason = "time_limit"
+        else:
+            rows.append((rows[-1][0] + 1, 0, res.unbalanced, res.stable,
+                         time.perf_counter() - t0, 0, res.exact))
+            if progress is not None:
+                progress(rows[-1][0], dict(zip(_ROW_KEYS, rows[-1])))
     if reason == "time_limit":
         pass
     elif (not res.stable and not current.walls and not current.periodic and current.theta == 0

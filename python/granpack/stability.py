@@ -51,6 +51,7 @@ bench/results/stability.md for the alternatives measured):
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -115,7 +116,10 @@ class StabilityResult:
         False when ``unbalanced`` (and ``unstable``) come from the slack LP solved without a
         vertex (``check(exact=False)``): then ``unbalanced`` is an upper bound, that of the
         force network returned, which is consistent (one force per contact); the verdict is
-        exact.
+        exact. With ``status`` "local" (the disks' own LPs proved it unstable, see ``check``'s
+        ``exact``) it is a lower bound; with "regional" (a round of ``settle`` checked over the
+        region it re-placed, ``granpack._regional``) an upper bound, and the verdict is not
+        proved: settling re-checks globally before it ends on one.
     certificate : certificate.Verification or None
         For a stable verdict, the independent check of its forces.
     """
@@ -655,6 +659,50 @@ def _slack_problem(As, lo, up, w):
     return S, lo2, up2, np.concatenate([np.zeros(As.shape[1]), w, w])
 
 
+_LOCAL_TOL = 1e-6  # of a disk's load: a disk whose own LP needs more slack cannot balance
+# check(exact=False), rotation free: the disks' own LPs first, up to this many disks. Settling
+# from them (every disk re-falls) took 1.1 / 7.5 / 2.7 s against 2.6 / 24 / 11 s from the LP
+# (10^4 column / 10^4 square box / 3*10^4 column, one run each); at 6*10^4 neither settled in
+# 200 s, and on the 10^5 column the LP vertex's drives (a floor disk's roll) settle it in one
+# round (50-60 s) where the round after the disks' own LPs leaves 4 unstable disks and every
+# global check after it costs 80-90 s (bench/results/settle-scale.md)
+_LOCAL_UP_TO = 50000
+
+
+def _locally_unstable(packing, c, cols, As, b, up_s, row_w, wbar, weight, total, mu_c, f, dof):
+    """The disks that cannot balance on their own (``_core.local_slack``: each disk's slack LP
+    with every force on it free in its cone, a relaxation of the whole LP). If there are any,
+    the packing is unstable: the result lists them, with their own least slack (its sum over
+    the total weight is a lower bound on ``unbalanced``) and the forces of their own optima
+    (each contact's two sides averaged: not one balanced network, and ``residual`` says by how
+    much it is not). Else None."""
+    from . import _core
+
+    n, m = packing.n, len(c)
+    opt, signed, x, _ = _core.local_slack(As.indptr.astype(np.int64), As.indices.astype(np.int64),
+                                          As.data, As.shape[0], b, up_s, dof)
+    bad = opt > _LOCAL_TOL  # (NaN, a disk the small simplex could not decide: not counted)
+    if not bad.any():
+        return None
+    ncol = As.shape[1]
+    both = np.concatenate([c.j >= 0] * len(cols))
+    xa = np.where(both, (x[:ncol] + x[ncol:]) / 2, x[:ncol])
+    xs = xa.reshape(len(cols), m) * wbar
+    N = np.maximum(sum(cn * p for (cn, _), p in zip(cols, xs)), 0.0)
+    T = sum(ct * p for (_, ct), p in zip(cols, xs))
+    per_disk = np.where(bad, opt, 0.0) * weight
+    imbalance = np.zeros((n, 3))
+    imbalance[:, :dof] = -np.where(np.repeat(bad, dof), signed, 0.0).reshape(n, dof) * \
+        weight[:, None]
+    mu, C = mu_c
+    return StabilityResult(stable=False, unbalanced=float(per_disk.sum() / total),
+                           unstable=np.flatnonzero(bad), slack=per_disk, imbalance=imbalance,
+                           i=c.i, j=c.j, normal=c.normal, N=N, T=T, margin=N * mu + C - np.abs(T),
+                           rotation="free" if dof == 3 else "locked", status="local",
+                           residual=float(np.abs((As @ xa - b) * row_w).sum() / total),
+                           total_weight=total, exact=False)
+
+
 # check(exact=False) may skip the vertex only above this many disks. Locked: at any size (the
 # vertex's basis warm-starts the next round, but the interior point's wider unstable set settles
 # in fewer rounds: 1.5-7x faster settles at 1000-3000 disks, bench/results/settle-relax.md);
@@ -851,7 +899,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         certificate, else the exact route decides. The verdict is exact either way;
         ``unbalanced`` is then the slack of the consistent force network returned, an upper
         bound on the optimum within HiGHS's tolerance of it, and ``result.exact`` is False.
-        No basis is kept for a later ``warm`` start.
+        No basis is kept for a later ``warm`` start. With rotation "free" from 5001 to 50000 disks,
+        each disk's own slack LP runs first (``_core.local_slack``, C++, O(disks): its forces
+        free in their cones, a relaxation): if some disk cannot balance on its own, that
+        proves the packing unstable and is the answer (``status`` "local", ``unstable`` those
+        disks, ``unbalanced`` the sum of their own least slacks over the total weight: a lower
+        bound on the optimum; 0.1 s at 10^5 disks where the whole LP takes ~50 s).
     contact_tol : float, optional
         The contact tolerance (see ``granpack.contacts.find``): gaps within it are contacts,
         deeper overlaps are refused; the certificate checks gaps and overlaps to it. Default:
@@ -930,6 +983,13 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     lo_s, up_s = lower / wbar, upper / wbar
     t1 = time.perf_counter()
     timings = {"assemble": t1 - t0}
+    if not exact and rotation == "free" and _RELAX_ABOVE[rotation] < n <= _LOCAL_UP_TO:
+        local = _locally_unstable(packing, c, cols, As, b, up_s, row_w, wbar, weight, total, mu_c=
+                                  (float(np.tan(packing.theta)), packing.cohesion), f=f, dof=dof)
+        timings["local"] = time.perf_counter() - t1
+        if local is not None:
+            timings["total"] = time.perf_counter() - t0
+            return dataclasses.replace(local, timings=timings)
 
     x = None
     # A warm start that applies goes straight to the slack LP (its simplex from the previous
