@@ -3,7 +3,8 @@ rotation, at most LIMIT = 600 s each. Columns: rounds, time (the median over the
 stop reason, how the final check proved the result (the splitting route, the LP, or the
 regional check of granpack._regional), and its time (median).
 
-    python bench/settle_scale.py [N ...] [--free-above K] [--reps R] [--square] [--global] [--limit S]
+    python bench/settle_scale.py [N ...] [--free-above K] [--reps R] [--square] [--global]
+                                 [--limit S]
         # default 1000 10000, 1 rep; writes bench/results/settle-scale.md
         # (settle-scale-square.md with --square; -global added with --global)
     (--free-above K: above K disks, rotation "free" only; --square: r_max = 0.8 / sqrt(N), a
@@ -71,8 +72,9 @@ def main(argv):
             if rec is None:
                 continue
             tm = rec.final.timings
+            lp = any(k.startswith(("feasibility", "slack")) for k in tm)
             how = "regional" if "regional" in tm else "splitting" if "splitting" in tm and \
-                "feasibility" not in tm and "slack" not in tm else "LP"
+                not lp else "LP"
             rows.append((n, rot, rec.rounds, f"{statistics.median(times):.1f}" + (f" ({min(times):.1f}-{max(times):.1f})" if reps > 1 else ""),
                          rec.stop_reason, how,
                          f"{statistics.median(finals):.2f}"))

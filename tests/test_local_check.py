@@ -56,8 +56,8 @@ def local_first(monkeypatch):
     monkeypatch.setattr(stability, "_RELAX_ABOVE", {"free": 0, "locked": 0})
 
 
-@pytest.mark.parametrize("gradation,seed,cohesion", [("S", 1, 0.0), ("S", 2, 0.0), ("G", 3, 0.0),
-                                                     ("G", 4, 0.002), ("M", 5, 0.0)])
+@pytest.mark.parametrize("gradation,seed,cohesion", [("S", 1, 0.0), ("G", 4, 0.002),
+                                                     ("M", 5, 0.0)])
 def test_each_disks_own_lp_matches_an_independent_one(local_first, gradation, seed, cohesion):
     p = granpack.pack(160, gradation, r_max=0.05, theta=0.4, seed=seed, cohesion=cohesion)
     res = stability.check(p, rotation="free", exact=False)

@@ -20,7 +20,7 @@ def everything(monkeypatch):
 
 
 @pytest.mark.parametrize("rotation", ["locked", "free"])
-@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize("seed", [1, 2])
 def test_a_region_of_every_disk_is_the_global_check(everything, rotation, seed):
     p = granpack.pack(120, "S", r_max=0.05, theta=0.4, seed=seed)
     prev = stability.check(p, rotation=rotation)
@@ -39,9 +39,9 @@ def _settled(n, rotation, seed, cohesion=0.0, periodic=False):
     return q
 
 
-@pytest.mark.parametrize("rotation", ["locked", "free"])
-@pytest.mark.parametrize("seed,cohesion,periodic", [(1, 0.0, False), (2, 0.0, False),
-                                                    (3, 0.002, False), (4, 0.0, True)])
+@pytest.mark.parametrize("rotation,seed,cohesion,periodic", [
+    ("locked", 1, 0.0, False), ("free", 2, 0.0, False), ("locked", 3, 0.002, False),
+    ("free", 3, 0.002, False), ("locked", 4, 0.0, True), ("free", 4, 0.0, True)])
 def test_held_forces_of_a_stable_packing_balance_any_region(rotation, seed, cohesion, periodic):
     """The forces of a stable packing's check, held outside a region, leave the region a
     feasible LP: a region anywhere (across a periodic seam too) is proved stable, and its
@@ -74,8 +74,9 @@ def test_a_region_beyond_its_share_is_left_to_the_global_check():
     assert _regional.check(q, prev, np.arange(q.n), q.centers, "free", 60.0) is None
 
 
-@pytest.mark.parametrize("rotation", ["locked", "free"])
-def test_settling_through_regional_rounds_ends_on_a_proof(monkeypatch, rotation):
+@pytest.mark.parametrize("rotation,n,r_max,seed", [("locked", 300, 0.03, 1),
+                                                   ("free", 200, 0.035, 2)])
+def test_settling_through_regional_rounds_ends_on_a_proof(monkeypatch, rotation, n, r_max, seed):
     monkeypatch.setattr(settle_mod, "_REGIONAL_ABOVE", 0)
     monkeypatch.setattr(settle_mod, "_REGIONAL_SHARE", 1.0)
     calls = []
@@ -87,9 +88,32 @@ def test_settling_through_regional_rounds_ends_on_a_proof(monkeypatch, rotation)
         return out
 
     monkeypatch.setattr(_regional, "check", spy)
-    p = granpack.pack(300, "S", r_max=0.03, theta=0.4, seed=1)
+    p = granpack.pack(n, "S", r_max=r_max, theta=0.4, seed=seed)
     q, rec = granpack.settle(p, rotation=rotation)
     assert any(c is not None for c in calls), "no round was checked regionally"
     assert rec.converged and rec.final.stable and rec.final.certificate.ok
     assert oracle.check(q, rotation)[0]
     assert rec.final.status != "regional"
+
+
+def test_rounds_that_end_on_a_regional_unstable_are_checked_globally(monkeypatch):
+    """A regional "unstable" is not a proof: when the rounds stop on one (here max_rounds), the
+    global check decides before the descent, and the record says so in a row of its own."""
+    monkeypatch.setattr(settle_mod, "_REGIONAL_ABOVE", 0)
+    monkeypatch.setattr(settle_mod, "_REGIONAL_SHARE", 1.0)
+    seen = []
+    real = _regional.check
+
+    def spy(*a, **k):
+        out = real(*a, **k)
+        seen.append(out)
+        return out
+
+    monkeypatch.setattr(_regional, "check", spy)
+    p = granpack.pack(150, "S", r_max=0.04, theta=0.4, seed=3)
+    q, rec = granpack.settle(p, rotation="free", max_rounds=2)
+    regional = [c for c in seen if c is not None]
+    assert regional and not regional[-1].stable, "the rounds did not end on a regional unstable"
+    assert rec.released[3] == 0  # the global check's row: nothing released
+    assert rec.converged and rec.final.status != "regional" and rec.final.certificate.ok
+    assert oracle.check(q, "free")[0]

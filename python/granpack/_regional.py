@@ -132,7 +132,8 @@ def check(trial: Packing, prev: stability.StabilityResult, released: np.ndarray,
         except stability.StabilityError:
             return None  # (e.g. out of time): the global check decides
         # the sub-check's contacts in the whole packing's order
-        pos = _lookup(key[interior], _key(n, idx[res.i], np.where(res.j >= 0, idx[np.maximum(res.j, 0)], res.j)))
+        sub_j = np.where(res.j >= 0, idx[np.maximum(res.j, 0)], res.j)
+        pos = _lookup(key[interior], _key(n, idx[res.i], sub_j))
         if np.any(pos < 0):
             return None
         N[interior], T[interior] = res.N[pos], res.T[pos]

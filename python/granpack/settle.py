@@ -431,7 +431,10 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
         try:
             if left <= 0:
                 raise stability.StabilityError("out of time")
-            res = stability.check(current, rotation=rotation, time_limit=left, exact=not bound)
+            # (warm: the rounds' interior point, not the cold route's dual simplex, which on
+            # a nearly stable 10^4-disk packing ran for over 10 minutes)
+            res = stability.check(current, rotation=rotation, time_limit=left, warm=res,
+                                  exact=not bound)
         except stability.StabilityError as e:
             if time.perf_counter() - t0 < time_limit:
                 e.packing, e.record = current, _record(rows, res, "error", rotation)
