@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 import granpack
-from granpack import cli
+from granpack import cli, reproduce
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -153,7 +153,11 @@ def test_bad_stage_keys(tmp_path, capsys, text, match):
     assert match in err and "bad.toml" in err and not (tmp_path / "out").exists()
 
 
-def test_reproduce_end_to_end(tmp_path):
+def test_reproduce_end_to_end(tmp_path, monkeypatch):
+    # The settled section's heaps smaller and shorter than the command's (300 disks, 20 descent
+    # steps; 50 of this test's 90 s): what this test checks is the report's structure
+    monkeypatch.setattr(reproduce, "SETTLE_HEAP_N", 80)
+    monkeypatch.setattr(reproduce, "HEAP_STEPS", 5)
     out = tmp_path / "rep"
     assert cli.main(["reproduce", "--seeds", "2", "--out", str(out), "--quiet"]) == 0
     report = (out / "report.md").read_text()
