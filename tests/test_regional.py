@@ -74,45 +74,40 @@ def test_a_region_beyond_its_share_is_left_to_the_global_check():
     assert _regional.check(q, prev, np.arange(q.n), q.centers, "free", 60.0) is None
 
 
-@pytest.mark.parametrize("rotation,n,r_max,seed", [("locked", 300, 0.03, 1),
-                                                   ("free", 200, 0.035, 2)])
-def test_settling_through_regional_rounds_ends_on_a_proof(monkeypatch, rotation, n, r_max, seed):
+@pytest.fixture
+def regional_calls(monkeypatch):
+    """Settling with regional rounds at any size; the list of what each regional check returned."""
     monkeypatch.setattr(settle_mod, "_REGIONAL_ABOVE", 0)
     monkeypatch.setattr(settle_mod, "_REGIONAL_SHARE", 1.0)
     calls = []
     real = _regional.check
 
     def spy(*a, **k):
-        out = real(*a, **k)
-        calls.append(out)
-        return out
+        calls.append(real(*a, **k))
+        return calls[-1]
 
     monkeypatch.setattr(_regional, "check", spy)
+    return calls
+
+
+@pytest.mark.parametrize("rotation,n,r_max,seed", [("locked", 300, 0.03, 1),
+                                                   ("free", 200, 0.035, 2)])
+def test_settling_through_regional_rounds_ends_on_a_proof(regional_calls, rotation, n, r_max,
+                                                          seed):
     p = granpack.pack(n, "S", r_max=r_max, theta=0.4, seed=seed)
     q, rec = granpack.settle(p, rotation=rotation)
-    assert any(c is not None for c in calls), "no round was checked regionally"
+    assert any(c is not None for c in regional_calls), "no round was checked regionally"
     assert rec.converged and rec.final.stable and rec.final.certificate.ok
     assert oracle.check(q, rotation)[0]
     assert rec.final.status != "regional"
 
 
-def test_rounds_that_end_on_a_regional_unstable_are_checked_globally(monkeypatch):
+def test_rounds_that_end_on_a_regional_unstable_are_checked_globally(regional_calls):
     """A regional "unstable" is not a proof: when the rounds stop on one (here max_rounds), the
     global check decides before the descent, and the record says so in a row of its own."""
-    monkeypatch.setattr(settle_mod, "_REGIONAL_ABOVE", 0)
-    monkeypatch.setattr(settle_mod, "_REGIONAL_SHARE", 1.0)
-    seen = []
-    real = _regional.check
-
-    def spy(*a, **k):
-        out = real(*a, **k)
-        seen.append(out)
-        return out
-
-    monkeypatch.setattr(_regional, "check", spy)
     p = granpack.pack(150, "S", r_max=0.04, theta=0.4, seed=3)
     q, rec = granpack.settle(p, rotation="free", max_rounds=2)
-    regional = [c for c in seen if c is not None]
+    regional = [c for c in regional_calls if c is not None]
     assert regional and not regional[-1].stable, "the rounds did not end on a regional unstable"
     assert rec.released[3] == 0  # the global check's row: nothing released
     assert rec.converged and rec.final.status != "regional" and rec.final.certificate.ok

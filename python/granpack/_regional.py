@@ -34,10 +34,6 @@ MAX_SHARE = 0.5  # R may hold at most this share of the disks (else the global c
 MAX_GROW = 4     # times R may grow around unstable disks at its edge (else the global check)
 
 
-def _key(n, i, j):
-    return np.asarray(i, np.int64) * (n + 4) + (np.asarray(j, np.int64) + 4)
-
-
 def _lookup(keys, table):
     """Positions of ``keys`` in ``table`` (-1 where absent)."""
     order = np.argsort(table, kind="stable")
@@ -77,8 +73,8 @@ def check(trial: Packing, prev: stability.StabilityResult, released: np.ndarray,
     n = trial.n
     c = trial.contacts()
     stability.refuse_overlaps(trial, c, trial.contact_tol, "check: packing")
-    key = _key(n, c.i, c.j)
-    old = _lookup(key, _key(n, prev.i, prev.j))
+    key = stability._pair_key(n, c.i, c.j)
+    old = _lookup(key, stability._pair_key(n, prev.i, prev.j))
     radii = trial.radii
     f = np.zeros((n, 3))
     f[:, 1] = -trial.gs * np.pi * radii**2
@@ -133,7 +129,7 @@ def check(trial: Packing, prev: stability.StabilityResult, released: np.ndarray,
             return None  # (e.g. out of time): the global check decides
         # the sub-check's contacts in the whole packing's order
         sub_j = np.where(res.j >= 0, idx[np.maximum(res.j, 0)], res.j)
-        pos = _lookup(key[interior], _key(n, idx[res.i], sub_j))
+        pos = _lookup(key[interior], stability._pair_key(n, idx[res.i], sub_j))
         if np.any(pos < 0):
             return None
         N[interior], T[interior] = res.N[pos], res.T[pos]

@@ -617,7 +617,12 @@ def _primal_basis(dual_out, upper):
 
 def _contact_key(n, c):
     """One integer per contact, the same for the same (i, j) pair in any packing of n disks."""
-    return c.i.astype(np.int64) * (n + 4) + (c.j.astype(np.int64) + 4)
+    return _pair_key(n, c.i, c.j)
+
+
+def _pair_key(n, i, j):
+    """_contact_key of the pairs (i, j) given as arrays."""
+    return np.asarray(i, np.int64) * (n + 4) + (np.asarray(j, np.int64) + 4)
 
 
 def _mapped_basis(prev, n, c, types):
