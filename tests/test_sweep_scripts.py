@@ -28,7 +28,8 @@ def test_script_without_main_guard_works_with_one_line(tmp_path):
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.split() == ["4", "True"]
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "outside `if __name__" in lines[0] and "threads" in lines[0]
+    assert len(lines) == 1 and "outside `if __name__" in lines[0] and "threads" in lines[0], \
+        res.stderr[-3000:]
 
 
 def test_guarded_script_uses_processes_quietly(tmp_path):

@@ -26,10 +26,28 @@ def sigint_ignored_in_children():
         signal.signal(signal.SIGINT, old)
 
 
+_NOISY = ("distributed", "tornado", "asyncio")
+
+
 def quiet_logs() -> None:
     """After Ctrl-C the scheduler and nannies log warnings for every cancelled task."""
-    for name in ("distributed", "tornado", "asyncio"):
+    for name in _NOISY:
         logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+@contextlib.contextmanager
+def quiet_shutdown():
+    """Closing our own cluster: its in-process scheduler and thread workers may log the comms
+    they drop on the way down, which the user can do nothing about; the levels come back after."""
+    loggers = [logging.getLogger(name) for name in _NOISY]
+    old = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, old):
+            lg.setLevel(level)
 
 
 def _guarded(tree: ast.AST, line: int) -> bool:

@@ -482,9 +482,12 @@ def _run(sweep: Sweep, client, out, workers, progress, chunk):
         if out is not None:
             _write_tables(sweep, list(rows.values()), out)
         if own and client is not None:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            from . import _dask
+
+            with _dask.quiet_shutdown():
+                client.close()
+                if cluster is not None:
+                    cluster.close()
     order = {i: k for k, i in enumerate(ids)}
     frame = pd.DataFrame(sorted(rows.values(), key=lambda r: order.get(r["task"], 1 << 60)))
     return frame.drop(columns=[c for c in ("traceback",) if c in frame.columns])
