@@ -102,6 +102,34 @@ def test_project_forces_corrects_noisy_forces_onto_a_verified_network(rotation, 
     assert v.ok, v
 
 
+@pytest.mark.parametrize("rotation", ["locked", "free"])
+@pytest.mark.parametrize("seed", [4, 6])
+def test_project_forces_far_corrects_forces_far_off(rotation, seed):
+    """far=True (the splitting's polish) from forces off by 30 %: a verified network, in fewer
+    steps than the near polish takes or as few. It is a heuristic: with seed 5, rotation free,
+    it stalls at 1e-8 of a disk's weight in 30 steps (the near polish there: 26 steps from 20 %
+    noise, none from 30 %), and stability.check's LP decides."""
+    p = granpack.pack(120, "S", theta=0.4, seed=seed)
+    q, rec = granpack.settle(p, rotation=rotation)
+    res = rec.final
+    w = q.gs * np.pi * q.radii ** 2
+    f = np.zeros((q.n, 3))
+    f[:, 1] = -w
+    steps = {}
+    for far in (False, True):
+        rng = np.random.default_rng(0)
+        N = res.N * (1 + 0.3 * rng.standard_normal(res.N.size))
+        T = res.T * (1 + 0.3 * rng.standard_normal(res.T.size))
+        N2, T2, worst, steps[far] = _core.project_forces(
+            q.radii, w, f, rotation == "free", math.tan(q.theta), 0.0, res.i, res.j,
+            np.ascontiguousarray(res.normal[:, 0]), np.ascontiguousarray(res.normal[:, 1]), N, T,
+            30, 1e-13, far)
+    assert worst <= 1e-12
+    v = certificate.verify(q, res.i, res.j, N2, T2, rotation=rotation)
+    assert v.ok, v
+    assert steps[True] <= steps[False]
+
+
 @pytest.mark.parametrize("theta", [1.5, 1.5707])
 def test_extreme_friction_stable_verdicts_are_verified(theta):
     """Issue 20: at theta near pi/2 a stable verdict's forces left disks out of balance by 7e-5

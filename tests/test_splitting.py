@@ -165,8 +165,8 @@ def test_a_slow_first_newton_step_defers_the_polish(settled, monkeypatch):
     calls = []
 
     def slow(*args):
-        calls.append(args[-2])
-        if args[-2] == 1:
+        calls.append(args[12])
+        if args[12] == 1:
             time.sleep(0.5)
         return real(*args)
 

@@ -58,7 +58,8 @@ py::tuple close_gaps(const In<double>& centres, const In<double>& radii, double 
 py::tuple project_forces(const In<double>& radii, const In<double>& weight, const In<double>& loads,
                          bool rotation_free, double mu, double cohesion, const In<int64_t>& ci,
                          const In<int64_t>& cj, const In<double>& nx, const In<double>& ny,
-                         const In<double>& N0, const In<double>& T0, int max_iter, double tol) {
+                         const In<double>& N0, const In<double>& T0, int max_iter, double tol,
+                         bool far) {
   const auto n = static_cast<size_t>(radii.size());
   const auto m = static_cast<size_t>(ci.size());
   if (static_cast<size_t>(weight.size()) != n || static_cast<size_t>(loads.size()) != 3 * n)
@@ -73,7 +74,7 @@ py::tuple project_forces(const In<double>& radii, const In<double>& weight, cons
     py::gil_scoped_release release;
     rep = granpack::project_forces(radii.data(), weight.data(), n, loads.data(), rotation_free, mu,
                                    cohesion, ci.data(), cj.data(), nx.data(), ny.data(), m,
-                                   N.data(), T.data(), max_iter, tol);
+                                   N.data(), T.data(), max_iter, tol, far);
   }
   return py::make_tuple(to_numpy(N), to_numpy(T), rep.worst, rep.iterations);
 }
@@ -171,7 +172,7 @@ void bind_certify(py::module_& m) {
   m.def("project_forces", &project_forces, py::arg("radii"), py::arg("weight"), py::arg("loads"),
         py::arg("rotation_free"), py::arg("mu"), py::arg("cohesion"), py::arg("ci"), py::arg("cj"),
         py::arg("nx"), py::arg("ny"), py::arg("N"), py::arg("T"), py::arg("max_iter") = 8,
-        py::arg("tol") = 1e-12,
+        py::arg("tol") = 1e-12, py::arg("far") = false,
         "Correct contact forces onto equilibrium inside their cones: returns (N, T, worst "
-        "residual over weight, iterations).");
+        "residual over weight, iterations); far: from a point far off (larger steps).");
 }

@@ -35,8 +35,18 @@ std::vector<int> disk_rank(const int64_t* ci, const int64_t* cj, size_t m, size_
 // close_gaps: done when every gap is this small (relative), far inside the contact tolerance;
 constexpr double kCloseTol = 1e-14;
 
-// A contact with no force may still take this fraction of its disk's weight per step.
-constexpr double kWeightFloor = 1e-3;
+// project_forces: a contact with no force may still take this fraction of its disk's weight
+// per step, and only a variable above the second fraction shortens a step (smaller ones are
+// clipped at zero instead). Near a network (an LP's forces, a held one) the small floors keep
+// the correction small and local. From a point still far off (`far`: the splitting's) they
+// made it crawl (a settled 10^4-disk square box, free: 30 steps, 2.4 to 0.53 of a disk's load,
+// then the LP); the large ones took 9-12 steps on settled 3000-10^4-disk packings and 8 on a
+// settled 10^5 column, against 18-30 (bench/results/polish-floors.md).
+constexpr double kNearScaleFloor = 1e-3, kNearBlockFloor = 1e-3;
+constexpr double kFarScaleFloor = 1e-2, kFarBlockFloor = 1.0;
+// ... the large ones only while some disk is off by more than this fraction of its weight:
+// nearer, clipping below a whole weight stalls the last steps (at 1e-8 to 1e-6).
+constexpr double kFarUntil = 1e-2;
 
 void check_pairs(const int64_t* ci, const int64_t* cj, size_t m, size_t n) {
   for (size_t q = 0; q < m; ++q)
@@ -380,7 +390,7 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
                              const double* loads, bool rotation_free, double mu, double cohesion,
                              const int64_t* ci, const int64_t* cj, const double* nx,
                              const double* ny, size_t m, double* N, double* T, int max_iter,
-                             double tol) {
+                             double tol, bool far) {
   check_pairs(ci, cj, m, n);
   const int dof = rotation_free ? 3 : 2;
   const int dim = static_cast<int>(dof * n);
@@ -454,6 +464,9 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
   std::vector<Eigen::Triplet<double>> trip;
   std::vector<int64_t> slot;  // per emitted entry, in emission order: its index in K's values
   for (int it = 0; it < max_iter && rep.worst > tol; ++it) {
+    const bool big = far && rep.worst > kFarUntil;
+    const double scale_floor = big ? kFarScaleFloor : kNearScaleFloor;
+    const double block_floor = big ? kFarBlockFloor : kNearBlockFloor;
     const bool first = slot.empty();
     size_t cursor = 0;
     if (first) trip.reserve(21 * m + static_cast<size_t>(dim));
@@ -468,7 +481,7 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
     if (clipped.empty()) clipped.assign(2 * m, 0);
     double dmax = 0.0;
     for (size_t q = 0; q < m; ++q) {
-      const double floor = kWeightFloor * weight[ci[q]];
+      const double floor = scale_floor * weight[ci[q]];
       // A variable the last step pushed below zero (clipped there) stays put for one step:
       // scaled by the floor it would be pushed below again, slowing every step to a crawl.
       const double fa = clipped[2 * q] ? 0.0 : floor, fb = clipped[2 * q + 1] ? 0.0 : floor;
@@ -542,10 +555,9 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
         }
         step[3 * q + v] = d[3 * q + v] * s;
         const double dx = step[3 * q + v];
-        // Only a variable well above its bound shortens the step; one within the floor of it
-        // (a contact the estimate left at the cone's edge, say) is clipped instead, so that a
-        // rounding-size value cannot stop the whole correction.
-        const double floor = kWeightFloor * weight[ci[q]];
+        // Only a variable well above its bound (block_floor) shortens the step; a smaller one
+        // is clipped instead, so that a lightly loaded contact cannot stop the whole correction.
+        const double floor = block_floor * weight[ci[q]];
         if (v < 2 && x[v] > floor && dx < 0.0) alpha = std::min(alpha, 0.95 * x[v] / -dx);
         if (v == 2 && dx != 0.0) {
           const double room = cohesion - std::copysign(x[v], dx);

@@ -133,12 +133,19 @@ def check(trial: Packing, prev: stability.StabilityResult, released: np.ndarray,
         if np.any(pos < 0):
             return None
         N[interior], T[interior] = res.N[pos], res.T[pos]
-        if res.stable:
+        # A disk whose held boundary forces nearly cancel its weight has a tiny load scale in
+        # the sub-check, which may then call a rounding-size slack unstable: if every unstable
+        # disk's slack is within tolerance of its own weight, the whole packing's verification
+        # of the merged network decides.
+        nearly = not res.stable and bool(np.all(
+            res.slack[res.unstable] <= stability._SLACK_TOL * weight[idx[res.unstable]]))
+        if res.stable or nearly:
             N2, T2, _, v = stability._polished(trial, c, f, rotation, N, T, weight)
-            if not v.ok:
+            if v.ok:
+                return _result(trial, c, f, rotation, N2, T2, np.zeros(n), np.zeros((n, 3)),
+                               total, idx.size, t0, stable=True, certificate=v)
+            if not nearly:
                 return None
-            return _result(trial, c, f, rotation, N2, T2, np.zeros(n), np.zeros((n, 3)), total,
-                           idx.size, t0, stable=True, certificate=v)
         unstable = idx[res.unstable]
         outside = np.flatnonzero(~inside)
         if outside.size:

@@ -203,11 +203,13 @@ class _TooSlow(Exception):
     """The polish's first Newton step took longer than it was allowed (``_polished``)."""
 
 
-def _polished(packing, c, f, rotation, N, T, scale, newton=20, first_step=None):
+def _polished(packing, c, f, rotation, N, T, scale, newton=20, first_step=None, far=False):
     """(N, T, first verification, final verification): the forces checked by
     certificate.verify; if they fail, first corrected onto exact equilibrium inside their cones
     (``_core.project_forces``, at most ``newton`` steps) and checked again. ``first_step``
-    (seconds): the first Newton step runs alone, and _TooSlow is raised if it took longer."""
+    (seconds): the first Newton step runs alone, and _TooSlow is raised if it took longer.
+    ``far``: the forces may be far off (the splitting's point): the polish takes larger steps,
+    which move forces far from where they are out of balance more."""
     from . import _core, certificate
 
     v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
@@ -219,7 +221,7 @@ def _polished(packing, c, f, rotation, N, T, scale, newton=20, first_step=None):
             packing.radii, scale, np.ascontiguousarray(f), rotation == "free",
             float(np.tan(packing.theta)), packing.cohesion, c.i, c.j,
             np.ascontiguousarray(c.normal[:, 0]), np.ascontiguousarray(c.normal[:, 1]), N, T, k,
-            0.1 * certificate.TOLERANCE)
+            0.1 * certificate.TOLERANCE, far)
 
     if first_step is not None:
         t = time.perf_counter()
@@ -798,7 +800,8 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
         guard = packing.n > _SPLIT_SMALL and residual > _SPLIT_NEAR
         try:
             N, T, _, v = _polished(packing, c, f, rotation, *forces(x), weight, _SPLIT_NEWTON,
-                                   first_step=0.5 * (time.perf_counter() - t) if guard else None)
+                                   first_step=0.5 * (time.perf_counter() - t) if guard else None,
+                                   far=True)
         except _TooSlow:  # factorisations are dear here: polish only when nearly there
             timings["splitting_polish_slow"] = timings.get("splitting_polish_slow", 0) + 1
             threshold[0] = _SPLIT_NEAR

@@ -50,11 +50,12 @@ struct ProjectReport {
 // Fy, M per disk; the moment row over the radius), each contact's force a combination of its
 // cone edges a, b >= 0 (N = a + b, T = mu (a - b) + tau, |tau| <= C) changed in proportion to
 // its own size (affine scaling: a force at zero stays at zero), the changes clipped into the
-// cone and repeated until every residual is below `tol` of the disk's weight.
+// cone and repeated until every residual is below `tol` of the disk's weight. `far`: the
+// forces may be far from equilibrium (larger moves per step, fewer steps, less local).
 ProjectReport project_forces(const double* radii, const double* weight, size_t n,
                              const double* loads, bool rotation_free, double mu, double cohesion,
                              const int64_t* ci, const int64_t* cj, const double* nx,
                              const double* ny, size_t m, double* N, double* T, int max_iter,
-                             double tol);
+                             double tol, bool far = false);
 
 }  // namespace granpack
