@@ -130,6 +130,23 @@ def test_project_forces_far_corrects_forces_far_off(rotation, seed):
     assert steps[True] <= steps[False]
 
 
+@pytest.mark.parametrize("far", [False, True])
+def test_project_forces_stops_when_it_stalls(far):
+    """On an unstable deposit no forces balance every disk: the polish stops once its best
+    residual has not fallen by 1 % in 5 steps, not after all 30 it may take."""
+    p = granpack.pack(120, "S", theta=0.4, seed=4)
+    res = stability.check(p, rotation="locked")
+    assert not res.stable
+    w = p.gs * np.pi * p.radii ** 2
+    f = np.zeros((p.n, 3))
+    f[:, 1] = -w
+    _, _, worst, its = _core.project_forces(
+        p.radii, w, f, False, math.tan(p.theta), 0.0, res.i, res.j,
+        np.ascontiguousarray(res.normal[:, 0]), np.ascontiguousarray(res.normal[:, 1]), res.N,
+        res.T, 30, 1e-13, far)
+    assert worst > 1e-3 and its < 30
+
+
 @pytest.mark.parametrize("theta", [1.5, 1.5707])
 def test_extreme_friction_stable_verdicts_are_verified(theta):
     """Issue 20: at theta near pi/2 a stable verdict's forces left disks out of balance by 7e-5

@@ -47,6 +47,11 @@ constexpr double kFarScaleFloor = 1e-2, kFarBlockFloor = 1.0;
 // ... the large ones only while some disk is off by more than this fraction of its weight:
 // nearer, clipping below a whole weight stalls the last steps (at 1e-8 to 1e-6).
 constexpr double kFarUntil = 1e-2;
+// A polish whose best residual has not fallen by 1 % in this many steps has stalled: on
+// packings that are not stable it sits at one value or alternates between two (a clipped
+// contact taken up and dropped again), 30 steps long; those that succeed make a new best
+// within 1-3 steps throughout (bench/results/polish-floors.md).
+constexpr int kStallSteps = 5;
 
 void check_pairs(const int64_t* ci, const int64_t* cj, size_t m, size_t n) {
   for (size_t q = 0; q < m; ++q)
@@ -442,6 +447,8 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
   ProjectReport rep;
   Eigen::VectorXd r;
   rep.worst = residual(r);
+  double best = rep.worst;
+  int since_best = 0;
   InPlaceSolver solver;
   bool analysed = false;
   Eigen::Index analysed_nnz = 0;
@@ -580,6 +587,12 @@ ProjectReport project_forces(const double* radii, const double* weight, size_t n
     if (!(rep.worst < 10.0 * before)) {  // diverging (or NaN): keep the better point, stop
       a.swap(a0), b.swap(b0), tau.swap(tau0);
       rep.worst = residual(r);
+      break;
+    }
+    if (rep.worst < 0.99 * best) {
+      best = rep.worst;
+      since_best = 0;
+    } else if (++since_best >= kStallSteps) {
       break;
     }
   }
