@@ -40,7 +40,7 @@ constexpr double kCloseTol = 1e-14;
 // clipped at zero instead). Near a network (an LP's forces, a held one) the small floors keep
 // the correction small and local. From a point still far off (`far`: the splitting's) they
 // made it crawl (a settled 10^4-disk square box, free: 30 steps, 2.4 to 0.53 of a disk's load,
-// then the LP); the large ones took 9-12 steps on settled 3000-10^4-disk packings and 8 on a
+// then the LP); the large ones took 8-10 steps on settled 3000-10^4-disk packings and 9 on a
 // settled 10^5 column, against 18-30 (bench/results/polish-floors.md).
 constexpr double kNearScaleFloor = 1e-3, kNearBlockFloor = 1e-3;
 constexpr double kFarScaleFloor = 1e-2, kFarBlockFloor = 1.0;

@@ -29,25 +29,26 @@ def sigint_ignored_in_children():
 _NOISY = ("distributed", "tornado", "asyncio")
 
 
-def quiet_logs() -> None:
-    """After Ctrl-C the scheduler and nannies log warnings for every cancelled task."""
+def quiet_logs() -> dict:
+    """After Ctrl-C the scheduler and nannies log warnings for every cancelled task. Returns
+    the levels they had."""
+    old = {}
     for name in _NOISY:
+        old[name] = logging.getLogger(name).level
         logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    return old
 
 
 @contextlib.contextmanager
 def quiet_shutdown():
     """Closing our own cluster: its in-process scheduler and thread workers may log the comms
     they drop on the way down, which the user can do nothing about; the levels come back after."""
-    loggers = [logging.getLogger(name) for name in _NOISY]
-    old = [lg.level for lg in loggers]
-    for lg in loggers:
-        lg.setLevel(logging.CRITICAL + 1)
+    old = quiet_logs()
     try:
         yield
     finally:
-        for lg, level in zip(loggers, old):
-            lg.setLevel(level)
+        for name, level in old.items():
+            logging.getLogger(name).setLevel(level)
 
 
 def _guarded(tree: ast.AST, line: int) -> bool:

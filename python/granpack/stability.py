@@ -209,7 +209,7 @@ def _polished(packing, c, f, rotation, N, T, scale, newton=20, first_step=None, 
     (``_core.project_forces``, at most ``newton`` steps) and checked again. ``first_step``
     (seconds): the first Newton step runs alone, and _TooSlow is raised if it took longer.
     ``far``: the forces may be far off (the splitting's point): the polish takes larger steps,
-    which move forces far from where they are out of balance more."""
+    which also change forces away from the disks that are out of balance."""
     from . import _core, certificate
 
     v = certificate.verify(packing, c.i, c.j, N, T, rotation=rotation, loads=f)
