@@ -346,6 +346,40 @@ def test_the_slack_lp_through_its_dual_is_checked(monkeypatch):
         assert "slack_dual" in res.timings and "slack_dual_rejected" not in res.timings
 
 
+def test_a_simplex_past_its_budget_hands_the_slack_lp_to_the_interior_point(monkeypatch):
+    """The slack LP's dual simplex (a standalone check, rotation free) and its warm-started
+    simplex (check(warm=...)) run at most _SIMPLEX_BUDGET seconds; past it the interior point
+    decides, with the same optimum. The budget is set to nothing here, so every simplex runs
+    out at once."""
+    p = granpack.pack(300, "S", theta=0.4, seed=1)
+    rots = ("free", "locked")
+    cold = {rot: stability.check(p, rotation=rot) for rot in rots}
+    # Other loads on the same contacts: the warm basis maps but is no longer optimal
+    f = np.zeros((p.n, 3))
+    f[:, 1] = -p.gs * np.pi * p.radii**2
+    f[::7, 0] = 0.3 * f[::7, 1]
+    other = {rot: stability.check(p, rotation=rot, loads=f, method="ipm") for rot in rots}
+    monkeypatch.setattr(stability, "_SIMPLEX_BUDGET", (1e-9, 0.0))
+    res = stability.check(p, rotation="free")
+    assert "slack_dual_rejected" in res.timings
+    stable, unbalanced = oracle.check(p, "free")
+    assert not res.stable and abs(res.unbalanced - unbalanced) <= 1e-9
+    for rot in rots:
+        w = stability.check(p, rotation=rot, warm=cold[rot], loads=f)
+        assert "warm_mapped" in w.timings and "slack_warm_failed" in w.timings
+        assert abs(w.unbalanced - other[rot].unbalanced) <= 1e-9
+        # exact=False (settling's rounds): the interior point's bound, without crossover, and
+        # with no basis left the next warm check goes on by the interior point alone
+        b = stability.check(p, rotation=rot, warm=cold[rot], loads=f, exact=False)
+        assert "slack_warm_failed" in b.timings and b._basis is None and not b.exact
+        assert 0 <= b.unbalanced - other[rot].unbalanced <= 1e-6 * other[rot].unbalanced
+        nxt = stability.check(p, rotation=rot, warm=b, loads=f, exact=False)
+        assert "slack_interior" in nxt.timings and "feasibility" not in nxt.timings
+    # method="dual" or "simplex" is the user's choice: no budget
+    d = stability.check(p, rotation="locked", method="dual")
+    assert "slack_dual" in d.timings and "slack_dual_rejected" not in d.timings
+
+
 def test_a_warm_start_skips_the_feasibility_lp_only_when_it_applies():
     """With a usable warm start (few contacts changed) the slack LP's simplex decides at once;
     without one the feasibility LP runs first (alone, the slack LP of a large stable packing

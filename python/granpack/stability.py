@@ -370,6 +370,11 @@ _WARM_STRATEGY = [4]  # HiGHS's primal simplex from a warm basis (1: dual)
 _AUTO_DUAL = {"locked": False, "free": True}  # method "auto": the slack LP through its dual
 _ROUND_STRATEGY = [4]  # the simplex from a previous check's basis (check(warm=...)): primal
 _WARM_MAX_CHANGED = 0.2  # ... used only when at most this fraction of the contacts changed
+# The slack LP's simplex routes (its dual, or a warm start) get at most this budget before the
+# interior point decides instead: on nearly stable heaps the simplex crawls (a 2000-disk heap,
+# unbalanced 0.0056: the dual 42 s, a warm start 7-55 s, the interior point 1.5-4 s), while where
+# it is good it takes a fraction of this (bench/results/simplex-budget.md)
+_SIMPLEX_BUDGET = (1.0, 5e-4)  # s: max(first, second * disks)
 _LAST_INFO = {}
 
 
@@ -1016,8 +1021,11 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         if proved is not None:
             return proved
     # Up to _RELAX_ABOVE disks (rotation free) the exact route costs little and its vertex lets
-    # the next round start warm (an interior point leaves no basis): exact=False changes nothing.
-    exact = exact or n <= _RELAX_ABOVE[rotation]
+    # the next round start warm (an interior point leaves no basis): exact=False changes nothing,
+    # unless the warm start given has no basis (its own warm simplex ran past its budget, below:
+    # the interior point's bound goes on from there).
+    bound_ok = not exact
+    exact = exact or (n <= _RELAX_ABOVE[rotation] and (warm is None or warm._basis is not None))
     # exact=False with a warm start that does not apply (settling's later rounds, nearly
     # stable): the interior point's slack LP decides alone (the feasibility LP first cost as
     # much again: 5.5 s + 6.5 s a round at 2*10^4 disks)
@@ -1082,24 +1090,41 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
         out, y, status = {}, None, None
+        budget = min(time_limit, max(_SIMPLEX_BUDGET[0], _SIMPLEX_BUDGET[1] * n))
+        # (a budget applies only where the interior point may decide instead: method "auto")
+        capped = method == "auto" and budget < time_limit
+        warm_capped = capped and start is not None
         if start is None and by_dual:
             dual_out = {}
-            status, parts = _slack_by_dual(As, b, up_s, row_w / wbar, time_limit, dual_out)
+            status, parts = _slack_by_dual(As, b, up_s, row_w / wbar,
+                                           budget if capped else time_limit, dual_out)
             timings["slack_dual"] = time.perf_counter() - t2
             if parts is not None:
                 y = np.concatenate(parts)
                 out = _primal_basis(dual_out, up_s)
-            elif status != "Time limit reached":  # undecided: the interior point decides
+            elif status != "Time limit reached" or capped:  # undecided: the interior point
                 timings["slack_dual_rejected"] = timings["slack_dual"]
-                slack_method = "ipm"
+                slack_method, status = "ipm", None
         if y is None and status != "Time limit reached":
-            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, basic,
-                                     start=start, out=out)
-        if status not in ("Optimal", "Time limit reached") and start is not None:
-            # The warm simplex failed to decide: the default interior point decides instead.
+            status, y = _highs_solve(S, b, lo2, up2, cost, budget if warm_capped else time_limit,
+                                     slack_method, basic, start=start, out=out)
+        if status != "Optimal" and start is not None and (
+                status != "Time limit reached" or warm_capped):
+            # The warm simplex failed to decide, or ran past its budget: the default interior
+            # point decides instead, without crossover where a bound will do (on nearly stable
+            # heaps the crossover cost 4-7 s of a 5-8 s check)
             timings["slack_warm_failed"] = time.perf_counter() - t2
             slack_method = cold_method
-            status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, out=out)
+            if bound_ok and cold_method == "ipm":
+                status, parts = _slack_interior(As, b, lo_s, up_s, row_w / wbar, time_limit)
+                if parts is not None:
+                    x, sp_, sm_ = parts
+                    sp_, sm_ = sp_ * row_w, sm_ * row_w
+                    slack, signed = sp_ + sm_, sp_ - sm_
+                    relaxed = True
+            if not relaxed:
+                status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, out=out)
+    if x is None:
         if status not in ("Optimal", "Time limit reached") and slack_method == "ipm" and \
                 method in ("auto", "dual"):
             # The interior point can stall ("Unknown") where the simplex does not: retry with it.
