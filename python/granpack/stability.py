@@ -371,9 +371,10 @@ _AUTO_DUAL = {"locked": False, "free": True}  # method "auto": the slack LP thro
 _ROUND_STRATEGY = [4]  # the simplex from a previous check's basis (check(warm=...)): primal
 _WARM_MAX_CHANGED = 0.2  # ... used only when at most this fraction of the contacts changed
 # The slack LP's simplex routes (its dual, or a warm start) get at most this budget before the
-# interior point decides instead: on nearly stable heaps the simplex crawls (a 2000-disk heap,
-# unbalanced 0.0056: the dual 42 s, a warm start 7-55 s, the interior point 1.5-4 s), while where
-# it is good it takes a fraction of this (bench/results/simplex-budget.md)
+# interior point decides instead: on nearly stable heaps the simplex crawls (2000-disk heaps,
+# unbalanced 0.005-0.007: standalone checks by the dual 49-170 s, 3.9-5.6 s with the budget; a
+# warm start 7-55 s a round), while where it is good it takes a fraction of this
+# (bench/results/simplex-budget.md)
 _SIMPLEX_BUDGET = (1.0, 5e-4)  # s: max(first, second * disks)
 _LAST_INFO = {}
 
@@ -739,6 +740,13 @@ def _slack_interior(A, b, lo, up, w, time_limit):
     return status, (x, np.maximum(r, 0.0), np.maximum(-r, 0.0))
 
 
+def _unscaled(parts, row_w):
+    """(x, s+, s-) of _slack_interior as forces, slack and signed slack in load units."""
+    x, sp_, sm_ = parts
+    sp_, sm_ = sp_ * row_w, sm_ * row_w
+    return x, sp_ + sm_, sp_ - sm_
+
+
 METHODS = ("auto", "lp", "simplex", "ipm", "dual")
 _SPLIT_MAX_ITER = 3000  # Douglas-Rachford iterations at most ...
 _SPLIT_PATIENCE = 300   # ... stopping when the residual has not fallen tenfold over this many
@@ -1072,9 +1080,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
                                  f"(time_limit={time_limit} s); the packing is not known to "
                                  "be stable")
         if parts is not None:
-            x, sp_, sm_ = parts
-            sp_, sm_ = sp_ * row_w, sm_ * row_w
-            slack, signed = sp_ + sm_, sp_ - sm_
+            x, slack, signed = _unscaled(parts, row_w)
         relaxed = parts is not None  # else (HiGHS undecided) the exact route below decides
     else:
         relaxed = False
@@ -1118,9 +1124,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             if bound_ok and cold_method == "ipm":
                 status, parts = _slack_interior(As, b, lo_s, up_s, row_w / wbar, time_limit)
                 if parts is not None:
-                    x, sp_, sm_ = parts
-                    sp_, sm_ = sp_ * row_w, sm_ * row_w
-                    slack, signed = sp_ + sm_, sp_ - sm_
+                    x, slack, signed = _unscaled(parts, row_w)
                     relaxed = True
             if not relaxed:
                 status, y = _highs_solve(S, b, lo2, up2, cost, time_limit, slack_method, out=out)
