@@ -185,3 +185,57 @@ def test_warm_started_steps_keep_every_property(rotation, monkeypatch):
     again = _descent.step(c, p.radii, p.width, p.walls, w, rotation, 0.0, 0.0,
                           (res.i, res.j, res.N), 60.0, warm=dict(warm))
     assert again[1] == pytest.approx(cold[1], rel=1e-7, abs=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_regional_step_moves_only_its_region_and_keeps_every_property(seed):
+    """A step with ``free`` (a region) moves no other disk, keeps every disk (free or held) out
+    of every other and of the boundaries, never raises the weight; with every disk free it is
+    the global step."""
+    rng = np.random.default_rng(100 + seed)
+    r, x, kw = random_scene(rng, 40)
+    p = granpack.deposit(r, x, **kw)
+    w = p.gs * np.pi * p.radii**2
+    for rotation in ("locked", "free"):
+        res = stability.check(p, rotation=rotation)
+        forces = (res.i, res.j, res.N)
+        args = (p.radii, p.width, p.walls, w, rotation, float(np.tan(p.theta)), p.cohesion)
+        every = _descent.step(p.centers, *args, forces, 60.0, free=np.arange(p.n))
+        whole = _descent.step(p.centers, *args, forces, 60.0)
+        assert np.array_equal(every[0], whole[0]) and every[1] == whole[1]
+        free = np.sort(rng.choice(p.n, size=p.n // 3, replace=False))
+        held = np.setdiff1d(np.arange(p.n), free)
+        c, e0 = p.centers.copy(), float(w @ p.centers[:, 1])
+        for _ in range(4):
+            u, gain, forces = _descent.step(c, *args, forces, 60.0, free=free)
+            assert np.all(u[held] == 0.0) and gain >= -1e-12
+            assert np.abs(u).max(initial=0.0) <= _descent.RHO * p.radii.max() * (1 + 1e-9)
+            c = c + u
+            assert brute_gaps(c, p.radii, p.width, p.walls) >= -1e-9
+            e1 = float(w @ c[:, 1])
+            assert e1 <= e0 + 1e-12 * abs(e0) + 1e-15
+            e0 = e1
+
+
+def test_above_local_above_the_descent_moves_regions_and_ends_stable(monkeypatch):
+    """The scene of the test above with the regional descent forced on (LOCAL_ABOVE lowered):
+    the steps move a region smaller than the packing, and settling ends stable by the
+    independent oracle, with a verified certificate."""
+    from test_settle import assert_settled_geometry
+
+    monkeypatch.setattr(_descent, "LOCAL_ABOVE", 50)
+    sizes = []
+    real = _descent.step
+
+    def spy(*args, **kw):
+        sizes.append(args[0].shape[0] if kw.get("free") is None else kw["free"].size)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(_descent, "step", spy)
+    p = granpack.pack(120, "S", r_max=0.06, theta=0.4, seed=17)
+    q, rec = settle(p, rotation="free", max_rounds=40)
+    assert rec.converged and rec.steps.sum() > 0, rec
+    assert sizes and min(sizes) < p.n
+    assert oracle.check(q, "free")[0]
+    assert_settled_geometry(q)
+    assert rec.final.certificate.ok

@@ -49,6 +49,8 @@ SKIN = 0.3         # pairs with gap < SKIN (r_i + r_j) (SKIN r_i to floor, walls
 TOUCH = 1e-3       # a pair within TOUCH (r_i + r_j) carries friction and cohesion in a step
 GAIN_TOL = 1e-13   # a step gaining less than this of sum W_i RHO r_i ends the descent (then check)
 CHECK_EVERY = 10   # steps between checks (each check is a row of the settling record)
+LOCAL_ABOVE = 2000  # disks: above this, steps move only a region around the unstable disks
+REGION = 4.0       # ... within this many largest diameters of them at first
 _STOP_CODE = {"floor": 0, "wall": 1, "perched": 2, "cradled": 3}
 
 
@@ -121,15 +123,46 @@ def _mapped(warm, key, nu, m, mf):
     return cols, rows
 
 
+def _near(centers, radii, free, width, periodic, diameters=1.0 + SKIN):
+    """The disks within ``diameters`` largest diameters of the disks ``free`` (those included;
+    by default a candidate pair's reach)."""
+    from scipy.spatial import cKDTree
+
+    reach = 2.0 * float(radii.max()) * diameters
+    c = centers
+    box = None
+    if periodic:
+        c = centers.copy()
+        c[:, 0] = np.mod(c[:, 0], width)
+        box = [width, 2.0 * float(np.abs(c[:, 1]).max()) + 4.0 * reach]
+    near = np.zeros(radii.size, bool)
+    for hit in cKDTree(c, boxsize=box).query_ball_point(c[np.asarray(free, np.int64)], reach):
+        near[hit] = True
+    return np.flatnonzero(near)
+
+
 def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, time_limit,
-         periodic=False, warm=None):
+         periodic=False, warm=None, free=None):
     """One descent step: returns (displacements (n, 2), relative gain, normal forces of the LP's
-    duals as (i, j, N))."""
+    duals as (i, j, N)). ``free``: the disks that may move (indices; None: all); the others
+    stay where they are, and only pairs with a free end enter the LP."""
     import scipy.sparse as sp
 
     n = radii.size
     dof = 3 if rotation == "free" else 2
-    i, j, nx, ny, g = candidates(centers, radii, width, walls, periodic=periodic)
+    if free is None:
+        i, j, nx, ny, g = candidates(centers, radii, width, walls, periodic=periodic)
+        pos = np.arange(n)
+    else:
+        sub = _near(centers, radii, free, width, periodic)  # (a free disk's pairs lie in it)
+        i, j, nx, ny, g = candidates(centers[sub], radii[sub], width, walls, periodic=periodic)
+        i = sub[i]
+        j = np.where(j >= 0, sub[np.maximum(j, 0)], j)
+        pos = np.full(n, -1, np.int64)
+        pos[free] = np.arange(free.size)
+        keep = (pos[i] >= 0) | ((j >= 0) & (pos[np.maximum(j, 0)] >= 0))
+        i, j, nx, ny, g = i[keep], j[keep], nx[keep], ny[keep], g[keep]
+    moving = np.flatnonzero(pos >= 0) if free is not None else pos
     m = i.size
     dj = j >= 0
     jj = np.where(dj, j, 0)
@@ -137,32 +170,37 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
     s = _thresholds(n, i, j, g, sc, mu, cohesion, forces)
     fr = np.flatnonzero(s > 0)
     mf = fr.size
-    bnd = np.repeat(RHO * radii, dof)  # unknowns in units of the step
+    bnd = np.repeat(RHO * radii[moving], dof)  # unknowns in units of the step
     K = float((weight * RHO * radii).mean())  # work in units of a mean disk's full step
     rows, cols, vals = [], [], []
     k = np.arange(m)
+    ui, uj = pos[i], np.where(dj, pos[jj], -1)  # unknowns' disk positions (-1: held, no term)
+    on_i, on_j = ui >= 0, uj >= 0
     for comp, cn in ((0, nx), (1, ny)):  # n.(u_j - u_i) over RHO (r_i + r_j)
-        rows += [k, k[dj]]
-        cols += [dof * i + comp, dof * jj[dj] + comp]
-        vals += [-cn * bnd[dof * i + comp] / (RHO * sc), cn[dj] * bnd[dof * jj[dj] + comp] / (RHO * sc[dj])]
-    fi, fj, fd, fs = i[fr], jj[fr], dj[fr], RHO * sc[fr]
+        a, b = dof * ui[on_i] + comp, dof * uj[on_j] + comp
+        rows += [k[on_i], k[on_j]]
+        cols += [a, b]
+        vals += [-cn[on_i] * bnd[a] / (RHO * sc[on_i]), cn[on_j] * bnd[b] / (RHO * sc[on_j])]
+    fi, fj, fs = ui[fr], uj[fr], RHO * sc[fr]
+    fa, fb = fi >= 0, fj >= 0
     q = np.arange(mf)
-    nu = dof * n
+    nu = dof * moving.size
     for sign, base in ((-1.0, m), (1.0, m + mf)):  # tau -/+ dt >= 0, tau in units of RHO sc
         row = base + q
         rows.append(row)
         cols.append(nu + q)
         vals.append(np.ones(mf))
         terms = [(0, -ny[fr], -1.0), (1, nx[fr], -1.0)]  # t = (-n_y, n_x); dt has +t.u_i, -t.u_j
-        for comp, ct, on_j in terms:
-            rows += [row, row[fd]]
-            cols += [dof * fi + comp, dof * fj[fd] + comp]
-            vals += [sign * ct * bnd[dof * fi + comp] / fs,
-                     on_j * sign * ct[fd] * bnd[dof * fj[fd] + comp] / fs[fd]]
+        for comp, ct, side_j in terms:
+            a, b = dof * fi[fa] + comp, dof * fj[fb] + comp
+            rows += [row[fa], row[fb]]
+            cols += [a, b]
+            vals += [sign * ct[fa] * bnd[a] / fs[fa], side_j * sign * ct[fb] * bnd[b] / fs[fb]]
         if dof == 3:  # + w_i + w_j
-            rows += [row, row[fd]]
-            cols += [dof * fi + 2, dof * fj[fd] + 2]
-            vals += [sign * bnd[dof * fi + 2] / fs, sign * bnd[dof * fj[fd] + 2] / fs[fd]]
+            a, b = dof * fi[fa] + 2, dof * fj[fb] + 2
+            rows += [row[fa], row[fb]]
+            cols += [a, b]
+            vals += [sign * bnd[a] / fs[fa], sign * bnd[b] / fs[fb]]
     # The step's box |u| <= 1 as rows, the unknowns free. Motions that do no work are not unique
     # and the simplex's vertex may still make them (a lone falling disk slides sideways a full
     # step), but far fewer than with the box as bounds, where a nonbasic column always sits at a
@@ -178,7 +216,7 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
     row_lo = np.concatenate([-g / (RHO * sc), np.zeros(2 * mf), -np.ones(nu)])
     row_up = np.concatenate([np.full(m + 2 * mf, np.inf), np.ones(nu)])
     work = np.zeros(nu)
-    work[1::dof] = weight * RHO * radii / K
+    work[1::dof] = weight[moving] * RHO * radii[moving] / K
     cost = np.concatenate([work, s[fr] * fs / K])
     lower = np.concatenate([np.full(nu, -np.inf), np.zeros(mf)])
     upper = np.full(nu + mf, np.inf)
@@ -191,7 +229,8 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
     pair = i.astype(np.int64) * (n + 4) + (j.astype(np.int64) + 4)
     key = (pair, pair[fr])
     start = None
-    if warm is not None and warm.get("col") is not None and warm["nu"] == nu:
+    if warm is not None and warm.get("col") is not None and warm["nu"] == nu and \
+            np.array_equal(warm["moving"], moving):
         start = _mapped(warm, key, nu, m, mf)
     attempts = [("simplex", start), ("simplex", None), ("ipm", None)] if start is not None else \
         [("simplex", None), ("ipm", None)]
@@ -207,15 +246,17 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
         if status in ("Optimal", "Time limit reached"):
             break
     if warm is not None:
-        warm.update(key=key, col=out.get("col"), row=out.get("row"), nu=nu, m=m, mf=mf)
+        warm.update(key=key, col=out.get("col"), row=out.get("row"), nu=nu, m=m, mf=mf,
+                    moving=moving)
     if status != "Optimal":
         raise stability.StabilityError(f"settle: HiGHS could not solve a descent step: "
                                        f"{stability.status_text(status)}; the packing is not "
                                        "known to be stable")
-    u = (x[:nu] * bnd).reshape(n, dof)
+    u = np.zeros((n, dof))
+    u[moving] = (x[:nu] * bnd).reshape(moving.size, dof)
     gain = -float(u[:, 1] @ weight) - float(s[fr] @ (x[nu:] * fs))
     N = np.abs(out["row_dual"][:m]) * K / (RHO * sc)
-    return u[:, :2], gain / (K * n), (i, j, N)
+    return u[:, :2], gain / (K * max(moving.size, 1)), (i, j, N)
 
 
 def rest_supports(packing: Packing, res) -> tuple:
@@ -264,11 +305,27 @@ def rest_supports(packing: Packing, res) -> tuple:
     return code, sup
 
 
+def _merged(new, old):
+    """Forces (i, j, N) of ``new``, and of ``old`` for the pairs ``new`` lacks."""
+    key = lambda f: f[0].astype(np.int64) * (2**31) + (f[1].astype(np.int64) + 4)
+    extra = ~np.isin(key(old), key(new))
+    return tuple(np.concatenate([a, b[extra]]) for a, b in zip(new, old))
+
+
 def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: float, record):
     """Descent steps from ``packing`` (``res``: its check) until a check proves it stable.
     ``record(res, moved, steps)`` is called after every check with the disks moved and the steps
     taken since the one before. Returns (packing, check, stop reason): "stable", "max_steps" or
-    "time_limit"."""
+    "time_limit".
+
+    Above LOCAL_ABOVE disks the steps move only the region within REGION largest diameters of
+    the last check's unstable disks (the rest held), and the checks are regional
+    (``_regional.check``: the LP over the disks around those that moved, a stable verdict
+    verified on the whole packing). A region whose steps gain nothing while its disks stay
+    unstable doubles its reach; past half the disks the steps and checks are global. (A global
+    step of a 10^4-disk box with one stuck disk did not finish in 262 s.)"""
+    from . import _regional
+
     r = packing.radii
     weight = packing.gs * np.pi * r**2
     mu = float(np.tan(packing.theta))
@@ -277,19 +334,40 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
     moved = np.zeros(packing.n, bool)
     current, since = packing, 0
     warm = {}
+    local = packing.n > LOCAL_ABOVE
+    reach = REGION
+    last = c.copy()  # the centres at the last check
+
+    def region():
+        nonlocal local
+        if local:
+            free = _near(c, r, res.unstable, packing.width, packing.periodic, reach)
+            if free.size <= _regional.MAX_SHARE * packing.n:
+                return free
+            local = False
+        return None
+
+    free = region()
 
     def checked():
-        nonlocal current, res, since
+        nonlocal current, res, since, last
         trial = Packing(c, r, current.stop_code, current.supports, packing.params, packing.draws)
+        left = max(deadline - time.perf_counter(), 1e-3)
+        new = None
+        if local and moved.any():
+            new = _regional.check(trial, res, np.flatnonzero(moved), last, rotation, left)
         # the LP alone: these packings are nearly stable, where the splitting's polish tries
-        # and fails (measured: settling pack(300, "S", theta=0) took 3.9 s with it, 2.2 s without)
-        res = stability.check(trial, rotation=rotation, method="lp",
-                              time_limit=max(deadline - time.perf_counter(), 1e-3))
+        # and fails (measured: settling pack(300, "S", theta=0) took 3.9 s with it, 2.2 s
+        # without); with the region, a bound will do for an unstable verdict (the exact route
+        # took 35 s, the bound 2.5 s, on a 10^4-disk box with one stuck disk)
+        res = new if new is not None else stability.check(trial, rotation=rotation, method="lp",
+                                                          time_limit=left, exact=not local)
         code, sup = rest_supports(trial, res)
         current = Packing(c, r, code, sup, packing.params, packing.draws)
         record(res, int(moved.sum()), since)
         moved[:] = False
         since = 0
+        last = c.copy()
         return res.stable
 
     try:
@@ -297,17 +375,32 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
             left = deadline - time.perf_counter()
             if left <= 0:  # the packing as last checked
                 return current, res, "time_limit"
-            u, gain, forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
-                                   packing.cohesion, forces, left, packing.periodic,
-                                   warm=warm if WARM else None)
+            u, gain, step_forces = step(c, r, packing.width, packing.walls, weight, rotation, mu,
+                                        packing.cohesion, forces, left, packing.periodic,
+                                        warm=warm if WARM else None, free=free)
+            # (held disks keep the check's forces: a region that grows finds them there)
+            forces = step_forces if free is None else _merged(step_forces, forces)
             c = c + u
             if packing.periodic:  # back into [0, width)
                 c[:, 0] = np.mod(c[:, 0], packing.width)
                 c[c[:, 0] >= packing.width, 0] = 0.0
             moved |= np.abs(u).max(axis=1) > 1e-12 * r
             since += 1
-            if (gain < GAIN_TOL or since >= CHECK_EVERY) and checked():
-                return current, res, "stable"
+            stalled = gain < GAIN_TOL
+            if local and stalled and not moved.any() and res.status != "regional":
+                # nothing in the region can move, and the global check stands: a wider region
+                reach *= 2.0
+                free = region()
+                continue
+            if stalled or since >= CHECK_EVERY:
+                # (a regional "unstable" is a bound: where the region cannot move, the global
+                # check decides)
+                if checked():
+                    return current, res, "stable"
+                if local:
+                    if stalled:
+                        reach *= 2.0
+                    free = region()
         if since and checked():
             return current, res, "stable"
     except stability.StabilityError:
