@@ -101,3 +101,25 @@ def test_up_to_5000_disks_exact_false_changes_nothing_with_rotation_free(monkeyp
         a = stability.check(p, rotation=rotation)
         b = stability.check(p, rotation=rotation, exact=False)
         assert b.exact and a.unbalanced == b.unbalanced and (a.unstable == b.unstable).all()
+
+
+def test_a_deposit_far_from_equilibrium_takes_the_splittings_point_as_its_bound(monkeypatch):
+    """pack(200, "G", theta=0.4, seed=5), rotation locked: the feasibility LP proves it unstable
+    and the splitting stops far from any equilibrium, so check(exact=False) takes the
+    splitting's last point as its bound instead of the slack LP's interior point. It must still
+    be one consistent network within its cones, its slack an upper bound on the independent
+    oracle's optimum, its unstable disks those it leaves out of balance; with the route off
+    (_SPLIT_FAR infinite) the interior point decides, as before."""
+    p = granpack.pack(200, "G", theta=0.4, seed=5)
+    stable, unbalanced = oracle.check(p, "locked")
+    res = stability.check(p, rotation="locked", exact=False)
+    assert not stable and not res.stable and not res.exact and res.status == "infeasible"
+    assert "slack_splitting" in res.timings and "slack_interior" not in res.timings
+    assert res.unbalanced >= unbalanced - 1e-9
+    assert_consistent(p, res, "locked")
+    w = p.gs * np.pi * p.radii**2
+    assert np.array_equal(res.unstable, np.flatnonzero(np.abs(res.imbalance).sum(1) > 1e-9 * w))
+    monkeypatch.setattr(stability, "_SPLIT_FAR", float("inf"))
+    off = stability.check(p, rotation="locked", exact=False)
+    assert "slack_interior" in off.timings and "slack_splitting" not in off.timings
+    assert unbalanced - 1e-9 <= off.unbalanced <= unbalanced * (1 + 1e-6) + 1e-9

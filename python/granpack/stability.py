@@ -740,6 +740,15 @@ def _slack_interior(A, b, lo, up, w, time_limit):
     return status, (x, np.maximum(r, 0.0), np.maximum(-r, 0.0))
 
 
+def _split_bound(A, b, lo, up, x):
+    """A point of the splitting as (x, s+, s-) like _slack_interior's: clipped to its bounds,
+    the slack what it leaves unbalanced (an upper bound on the slack LP's optimum, and a loose
+    one: the splitting stopped far from any equilibrium)."""
+    x = np.clip(x, lo, up)
+    r = b - A @ x
+    return x, np.maximum(r, 0.0), np.maximum(-r, 0.0)
+
+
 def _unscaled(parts, row_w):
     """(x, s+, s-) of _slack_interior as forces, slack and signed slack in load units."""
     x, sp_, sm_ = parts
@@ -772,6 +781,9 @@ _SPLIT_MEMORY = 5       # Anderson acceleration over the last 5 steps (fewer ite
 _SPLIT_OFFER = 100.0
 _SPLIT_HOPELESS = 1000.0
 _SPLIT_NEAR = 1e-2
+_SPLIT_FAR = 10.0       # check(exact=False): a packing proved unstable whose last splitting
+                        # point is further off than this (of a disk's load) takes that point
+                        # as its bound (raw deposits: ~50; nearly stable rounds: ~2)
 _SPLIT_SMALL = 20000    # disks
 _SPLIT_NEWTON = 30      # Newton steps of a polish at most (those that verified took 3-26)
 
@@ -781,7 +793,7 @@ class _NoProof(Exception):
 
 
 def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, weight, total,
-                         timings, t0):
+                         timings, t0, last=None):
     """The fast route to a stable verdict: forces in their cones that balance every disk.
     Douglas-Rachford splitting (``_core.find_feasible``) offers its point after 25, 100, 400,
     1600 iterations; the first offer near enough (every disk's equations within _SPLIT_OFFER of
@@ -789,7 +801,8 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
     (``_core.project_forces``) and verified: if it verifies, that is the verdict; if not, the
     splitting gives up (as it does when still far off after 100 iterations). Returns the
     StabilityResult, or None when it proves nothing (unstable packings, and stable ones it does
-    not resolve): then the LP decides."""
+    not resolve): then the LP decides. ``last`` (a dict), if given, receives the last point
+    offered and its residual ("x", "residual")."""
     from . import _core
 
     t = time.perf_counter()
@@ -806,6 +819,8 @@ def _proved_by_splitting(packing, c, f, rotation, As, b, lo, up, cols, wbar, wei
 
     def offer(x, residual):
         offers[0] += 1
+        if last is not None:
+            last.update(x=np.array(x, copy=True), residual=float(residual))
         if residual > (_SPLIT_OFFER if offers[0] >= 2 else _SPLIT_HOPELESS):
             raise _NoProof  # still far off (after 100 iterations): unstable, most likely
         if residual > threshold[0]:
@@ -920,7 +935,12 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         certificate, else the exact route decides. The verdict is exact either way;
         ``unbalanced`` is then the slack of the consistent force network returned, an upper
         bound on the optimum within HiGHS's tolerance of it, and ``result.exact`` is False.
-        No basis is kept for a later ``warm`` start. With rotation "free" from 5001 to 50000 disks,
+        No basis is kept for a later ``warm`` start. Where the splitting (``method="auto"``)
+        stopped far from any equilibrium (a raw deposit: its last point off by more than
+        ``_SPLIT_FAR`` of some disk's load) and the dual simplex does not apply, that point,
+        clipped to its cones with the slack recomputed, is the bound instead of the interior
+        point's (``timings["slack_splitting"]``): a looser bound, naming more disks unstable.
+        With rotation "free" from 5001 to 50000 disks,
         each disk's own slack LP runs first (``_core.local_slack``, C++, O(disks): its forces
         free in their cones, a relaxation): if some disk cannot balance on its own, that
         proves the packing unstable and is the answer (``status`` "local", ``unstable`` those
@@ -1023,9 +1043,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         if changed <= _WARM_MAX_CHANGED:  # else the interior point is faster (measured)
             start = mapped
             timings["warm_mapped"] = time.perf_counter() - t1
+    split = {}  # the splitting's last point, if it ran and proved nothing
     if fast and start is None:  # no warm start that applies: the splitting may prove it
         proved = _proved_by_splitting(packing, c, f, rotation, As, b, lo_s, up_s, cols, wbar,
-                                      weight, total, timings, t0)
+                                      weight, total, timings, t0, last=split)
         if proved is not None:
             return proved
     # Up to _RELAX_ABOVE disks (rotation free) the exact route costs little and its vertex lets
@@ -1038,6 +1059,7 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     # stable): the interior point's slack LP decides alone (the feasibility LP first cost as
     # much again: 5.5 s + 6.5 s a round at 2*10^4 disks)
     interior_only = not exact and warm is not None and start is None
+    status = None
     if feasibility_first and start is None and not interior_only:
         zero = np.zeros(A.shape[1])
         status = None
@@ -1071,7 +1093,17 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     # far slower.
     by_dual = method == "dual" or (
         method == "auto" and _AUTO_DUAL[rotation] and warm is None and feasibility_first)
-    if relaxed and not by_dual:  # (else the dual simplex below: a vertex, and as fast)
+    far = relaxed and not by_dual and status == "Infeasible" and \
+        split.get("residual", 0.0) > _SPLIT_FAR
+    if far:
+        # Proved unstable by the feasibility LP, and far from any equilibrium (a deposit): the
+        # splitting's last point, with the slack it leaves, is the bound (the slack LP's
+        # interior point took 4.5-5 s of a 5.3 s first check of a 10^4-disk locked box and
+        # named 9601 unstable disks; this point names 9775 and costs nothing)
+        t2 = time.perf_counter()
+        x, slack, signed = _unscaled(_split_bound(As, b, lo_s, up_s, split["x"]), row_w)
+        timings["slack_splitting"] = time.perf_counter() - t2
+    elif relaxed and not by_dual:  # (else the dual simplex below: a vertex, and as fast)
         t2 = time.perf_counter()
         status, parts = _slack_interior(As, b, lo_s, up_s, row_w / wbar, time_limit)
         timings["slack_interior"] = time.perf_counter() - t2
