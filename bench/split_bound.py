@@ -3,12 +3,13 @@
 far from any equilibrium) or from the slack LP's interior point, in the same run. Writes
 bench/results/split-bound.md.
 
-    python bench/split_bound.py [--reps K] [--limit S]
+    python bench/split_bound.py [--reps K] [--limit S] [--only SCENE ...]
 
 Scenes: the box scenes of bench/settle_descent.py; ``pack(N, G, theta=0.4, seed=1)`` tall and
 wide (``r_max = 0.04 sqrt(0.1)``) for N = 1000, 3000 and G = S, G (bench/settle_relax.py); the
-README's 10^4-disk column and square box (``r_max = 0.8 / sqrt(N)``). Times are medians of K
-runs of the two 10^4 scenes (one run of the others); e is the void ratio after settling.
+README's 10^4-disk column and square box (``r_max = 0.8 / sqrt(N)``), and the 10^4-disk box 40
+disks wide (``r_max = 0.04 sqrt(0.1)``). Times are medians of K runs of the column and the square
+box (one run of the others); e is the void ratio after settling.
 """
 from __future__ import annotations
 
@@ -42,6 +43,8 @@ def scenes():
     yield "10^4 S column", dict(n=10000, gradation="S", theta=0.4, seed=1), 0
     yield "10^4 S square box", dict(n=10000, gradation="S", theta=0.4, seed=1,
                                     r_max=0.8 / np.sqrt(10000)), 0
+    yield "10^4 S box 40 disks wide", dict(n=10000, gradation="S", theta=0.4, seed=1,
+                                           r_max=0.04 * np.sqrt(0.1)), 1
 
 
 def run(p, far, limit):
@@ -62,6 +65,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--limit", type=float, default=300.0)
+    ap.add_argument("--only", nargs="*", help="these scenes only, their rows appended to the file")
     args = ap.parse_args()
     routes = (("splitting's point", stability._SPLIT_FAR), ("interior point", float("inf")))
     lines = ["# The first check's bound: the splitting's point against the interior point", "",
@@ -70,7 +74,14 @@ def main():
              "settle(rotation=\"locked\"), both routes in the same run.", "",
              "| scene | " + " | ".join(f"{k}: converged, rounds, steps, s, e" for k, _ in routes)
              + " | time ratio |", "|---|" + "---|" * (len(routes) + 1)]
+    out = Path(__file__).parent / "results" / "split-bound.md"
+    if args.only:
+        lines = [out.read_text().rstrip("\n")] if out.exists() else lines
+        lines.append(f"| (appended: `--only {' '.join(repr(x) for x in args.only)}`, "
+                     f"{datetime.date.today()}) |" + " |" * (len(routes) + 1))
     for name, kw, single in scenes():
+        if args.only and name not in args.only:
+            continue
         p = granpack.pack(**kw)
         reps = 1 if single else args.reps
         got = []
@@ -82,7 +93,6 @@ def main():
         row = f"| {name} | " + " | ".join(cells) + f" | {got[0]['s'] / got[1]['s']:.2f} |"
         print(row, flush=True)
         lines.append(row)
-    out = Path(__file__).parent / "results" / "split-bound.md"
     out.write_text("\n".join(lines) + "\n")
     print("wrote", out)
 
