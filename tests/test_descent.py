@@ -217,10 +217,12 @@ def test_a_regional_step_moves_only_its_region_and_keeps_every_property(seed):
             e0 = e1
 
 
-def test_above_local_above_the_descent_moves_regions_and_ends_stable(monkeypatch):
-    """The scene of the test above with the regional descent forced on (LOCAL_ABOVE lowered):
-    the steps move a region smaller than the packing, and settling ends stable by the
-    independent oracle, with a verified certificate."""
+@pytest.mark.parametrize("scene", [dict(n=120, gradation="S", r_max=0.06, theta=0.4, seed=17),
+                                   dict(n=200, gradation="S", theta=0.4, seed=1, periodic=True)])
+def test_above_local_above_the_descent_moves_regions_and_ends_stable(scene, monkeypatch):
+    """The scene of the test above, and a periodic one, with the regional descent forced on
+    (LOCAL_ABOVE lowered): the steps move a region smaller than the packing, and settling ends
+    stable by the independent oracle, with a verified certificate."""
     from test_settle import assert_settled_geometry
 
     monkeypatch.setattr(_descent, "LOCAL_ABOVE", 50)
@@ -232,10 +234,12 @@ def test_above_local_above_the_descent_moves_regions_and_ends_stable(monkeypatch
         return real(*args, **kw)
 
     monkeypatch.setattr(_descent, "step", spy)
-    p = granpack.pack(120, "S", r_max=0.06, theta=0.4, seed=17)
+    from test_periodic import check_periodic_invariants
+
+    p = granpack.pack(**scene)
     q, rec = settle(p, rotation="free", max_rounds=40)
     assert rec.converged and rec.steps.sum() > 0, rec
     assert sizes and min(sizes) < p.n
     assert oracle.check(q, "free")[0]
-    assert_settled_geometry(q)
+    (check_periodic_invariants if q.periodic else assert_settled_geometry)(q)
     assert rec.final.certificate.ok
