@@ -348,9 +348,10 @@ def test_the_slack_lp_through_its_dual_is_checked(monkeypatch):
 
 def test_a_simplex_past_its_budget_hands_the_slack_lp_to_the_interior_point(monkeypatch):
     """The slack LP's dual simplex (a standalone check, rotation free) and its warm-started
-    simplex (check(warm=...)) run at most _SIMPLEX_BUDGET seconds; past it the interior point
-    decides, with the same optimum. The budget is set to nothing here, so every simplex runs
-    out at once."""
+    simplex (check(warm=...)) run at most _DUAL_BUDGET and _SIMPLEX_BUDGET seconds; past them
+    the interior point decides, with the same optimum. The budgets are set to nothing here
+    (the warm simplex's alone first: the dual keeps its own), so every simplex runs out at
+    once."""
     p = granpack.pack(300, "S", theta=0.4, seed=1)
     rots = ("free", "locked")
     cold = {rot: stability.check(p, rotation=rot) for rot in rots}
@@ -360,6 +361,9 @@ def test_a_simplex_past_its_budget_hands_the_slack_lp_to_the_interior_point(monk
     f[::7, 0] = 0.3 * f[::7, 1]
     other = {rot: stability.check(p, rotation=rot, loads=f, method="ipm") for rot in rots}
     monkeypatch.setattr(stability, "_SIMPLEX_BUDGET", (1e-9, 0.0))
+    own = stability.check(p, rotation="free")
+    assert "slack_dual" in own.timings and "slack_dual_rejected" not in own.timings
+    monkeypatch.setattr(stability, "_DUAL_BUDGET", (1e-9, 0.0))
     res = stability.check(p, rotation="free")
     assert "slack_dual_rejected" in res.timings
     stable, unbalanced = oracle.check(p, "free")

@@ -376,6 +376,11 @@ _WARM_MAX_CHANGED = 0.2  # ... used only when at most this fraction of the conta
 # warm start 7-55 s a round), while where it is good it takes a fraction of this
 # (bench/results/simplex-budget.md)
 _SIMPLEX_BUDGET = (1.0, 5e-4)  # s: max(first, second * disks)
+# The cold dual simplex of a standalone check gets about what the interior point with crossover
+# that replaces it would take (2.1 ms a disk on those heaps, 1.5-1.65 ms on the 10^5-disk column,
+# where the dual itself takes 40-57 s: with the warm simplex's budget, 50 s there, it was cut
+# short and the first check of that settle took 204-218 s instead)
+_DUAL_BUDGET = (1.0, 1.5e-3)
 _LAST_INFO = {}
 
 
@@ -1128,7 +1133,8 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
             basic = _warm_basis(packing, c, cols, dof, rhs / wbar)
             timings["warm_basis"] = time.perf_counter() - t2
         out, y, status = {}, None, None
-        budget = min(time_limit, max(_SIMPLEX_BUDGET[0], _SIMPLEX_BUDGET[1] * n))
+        cap = _DUAL_BUDGET if start is None and by_dual else _SIMPLEX_BUDGET
+        budget = min(time_limit, max(cap[0], cap[1] * n))
         # (a budget applies only where the interior point may decide instead: method "auto")
         capped = method == "auto" and budget < time_limit
         warm_capped = capped and start is not None
