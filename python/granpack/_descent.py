@@ -158,11 +158,12 @@ def step(centers, radii, width, walls, weight, rotation, mu, cohesion, forces, t
         i, j, nx, ny, g = candidates(centers[sub], radii[sub], width, walls, periodic=periodic)
         i = sub[i]
         j = np.where(j >= 0, sub[np.maximum(j, 0)], j)
+        free = np.asarray(free, np.int64)
         pos = np.full(n, -1, np.int64)
         pos[free] = np.arange(free.size)
         keep = (pos[i] >= 0) | ((j >= 0) & (pos[np.maximum(j, 0)] >= 0))
         i, j, nx, ny, g = i[keep], j[keep], nx[keep], ny[keep], g[keep]
-    moving = np.flatnonzero(pos >= 0) if free is not None else pos
+    moving = pos if free is None else free  # the disk of each block of unknowns, in order
     m = i.size
     dj = j >= 0
     jj = np.where(dj, j, 0)
@@ -305,10 +306,9 @@ def rest_supports(packing: Packing, res) -> tuple:
     return code, sup
 
 
-def _merged(new, old):
+def _merged(n, new, old):
     """Forces (i, j, N) of ``new``, and of ``old`` for the pairs ``new`` lacks."""
-    key = lambda f: f[0].astype(np.int64) * (2**31) + (f[1].astype(np.int64) + 4)
-    extra = ~np.isin(key(old), key(new))
+    extra = ~np.isin(stability._pair_key(n, *old[:2]), stability._pair_key(n, *new[:2]))
     return tuple(np.concatenate([a, b[extra]]) for a, b in zip(new, old))
 
 
@@ -379,7 +379,7 @@ def descend(packing: Packing, res, rotation: str, *, max_steps: int, deadline: f
                                         packing.cohesion, forces, left, packing.periodic,
                                         warm=warm if WARM else None, free=free)
             # (held disks keep the check's forces: a region that grows finds them there)
-            forces = step_forces if free is None else _merged(step_forces, forces)
+            forces = step_forces if free is None else _merged(packing.n, step_forces, forces)
             c = c + u
             if packing.periodic:  # back into [0, width)
                 c[:, 0] = np.mod(c[:, 0], packing.width)
