@@ -188,9 +188,14 @@ def test_text_and_xyz_round_trip(packings, tmp_path):
 
 
 def test_empty_packing_exports(tmp_path):
+    """As their docstrings say: LAMMPS and VTK refuse an empty packing, text and XYZ write a
+    file of no disks that reads back as such."""
     p = granpack.deposit([], [])
-    assert export.read_lammps(export.lammps(p, tmp_path / "e.data"))["ids"].size == 0
+    with pytest.raises(ValueError, match="packing has no disks"):
+        export.lammps(p, tmp_path / "e.data")
+    assert not list(tmp_path.iterdir())
     assert export.read_text(export.text(p, tmp_path / "e.txt")).shape == (0, 4)
+    assert export.read_xyz(export.xyz(p, tmp_path / "e.xyz"))["pos"].shape == (0, 3)
 
 
 def test_export_command(packings, tmp_path, capsys):

@@ -172,6 +172,16 @@ def test_bad_input():
         stability.check(bad)
     with pytest.raises(ValueError, match="time_limit must be a real number, got '1'"):
         stability.check(p, time_limit="1")
+    with pytest.raises(ValueError, match=r"method must be one of .* got array"):
+        stability.check(p, method=np.array(["auto"]))
+    for flag in ("feasibility_first", "warm_start"):
+        with pytest.raises(ValueError, match=f"{flag} must be True or False, got 'no'"):
+            stability.check(p, **{flag: "no"})
+    # a wrong shape is named by its shape, not by its values cut off mid-row
+    with pytest.raises(ValueError, match=r"N = 20, got an array of shape \(5, 3\)$"):
+        stability.check(p, loads=np.zeros((5, 3)))
+    with pytest.raises(ValueError, match="loads must be real numbers, got a complex array"):
+        stability.check(p, loads=np.zeros((p.n, 3)) + 1j)  # (float64 would drop the 1j)
 
 
 @pytest.mark.parametrize("scale", [1e151, 1e300, 1e-160, 1e-300, 5e-324])
@@ -191,6 +201,39 @@ def test_loads_beyond_double_precision_are_refused(scale):
     heavy = granpack.deposit([0.1, 0.1], [0.5, 0.55], gs=1e300)
     with pytest.raises(ValueError, match=r"self-weight \(gs = 1e\+300\)"):
         stability.check(heavy)
+
+
+def test_contacts_given_must_be_the_packings_own():
+    from granpack.contacts import Contacts
+
+    p = granpack.pack(60, "S", theta=0.4, seed=1)
+    c = p.contacts()
+    ref = stability.check(p, contacts=c)
+    assert ref.unbalanced == stability.check(p).unbalanced
+    normal = c.normal.copy()
+    normal[0] = np.nan  # gave residual nan and a wrong unbalanced, silently
+    with pytest.raises(ValueError, match=r"contacts\[0\]"):
+        stability.check(p, contacts=Contacts(c.i, c.j, normal, c.gap))
+    with pytest.raises(ValueError, match="contacts"):  # another packing's: answered for it
+        stability.check(p, contacts=granpack.pack(60, "S", theta=0.4, seed=2).contacts())
+    with pytest.raises(ValueError, match="contacts"):  # was an IndexError
+        stability.check(p, contacts=granpack.pack(80, "S", seed=2).contacts())
+    with pytest.raises(ValueError, match="contacts"):  # was an AttributeError
+        stability.check(p, contacts="x")
+
+
+@pytest.mark.parametrize("eps", [1e-7, 1e-12])
+def test_friction_cones_too_wide_to_certify_are_refused_at_once(eps):
+    # tan theta = 1e12 (eps 1e-12) made HiGHS's interior point stall until the time limit on
+    # these three disks; tan theta = 1e7 gave stable verdicts the certificate refused
+    p = granpack.deposit([0.1] * 3, [0.3, 0.5, 0.4], width=1.0, theta=math.pi / 2 - eps)
+    for rotation in ("locked", "free"):
+        with pytest.raises(ValueError, match=r"packing.theta = .* tan theta <= 1e\+06"):
+            stability.check(p, rotation=rotation)
+    with pytest.raises(ValueError, match="packing.theta"):
+        granpack.settle(p)
+    wide = granpack.deposit([0.1] * 3, [0.3, 0.5, 0.4], width=1.0, theta=math.pi / 2 - 1e-5)
+    assert stability.check(wide).stable  # tan theta = 1e5: still certified
 
 
 def test_an_lp_highs_cannot_finish_is_an_error():

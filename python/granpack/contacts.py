@@ -155,3 +155,126 @@ def refuse_overlaps(packing, contacts: Contacts, tol: float, who: str) -> None:
         raise ValueError(f"{who}: disk {int(contacts.i[k])} overlaps {what} by "
                          f"{float(-contacts.gap[k]):.3g} ({float(over[k]):.3g} of the radii), the "
                          f"largest overlap; allowed: {tol:.3g} of the radii")
+
+
+_BOUNDARY_NORMAL = {_core.FLOOR: (0.0, -1.0), _core.LEFT_WALL: (-1.0, 0.0), _core.RIGHT_WALL: (1.0, 0.0)}
+
+
+def _field(name: str, contacts, field: str, kinds: str) -> np.ndarray:
+    try:
+        a = np.asarray(getattr(contacts, field))
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.dtype.kind not in kinds:
+        what = "integers" if kinds == "iu" else "numbers"
+        raise ValueError(f"{name}.{field} must be an array of {what}, got "
+                         f"{getattr(contacts, field)!r:.80}")
+    return a
+
+
+def validate_for(packing, contacts, name: str = "contacts") -> Contacts:
+    """``contacts`` checked to be contacts of this very packing (as ``find`` gives them).
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts
+    name : str, default "contacts"
+        The parameter's name, for the messages.
+
+    Returns
+    -------
+    Contacts
+        The same contacts with contiguous int64 / float64 arrays.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name`` (and the first offending contact): not a Contacts; arrays of
+        different lengths; i not a disk of the packing; j neither another disk nor FLOOR (nor,
+        with walls, LEFT_WALL or RIGHT_WALL); normals not finite unit vectors; or a
+        gap or normal that this packing's centres and radii do not give (contacts of another
+        packing, or of this one before it moved).
+
+    Examples
+    --------
+    >>> import granpack
+    >>> from granpack import contacts
+    >>> p = granpack.deposit([0.05] * 3, [0.2, 0.3, 0.25], width=0.5)
+    >>> contacts.validate_for(p, p.contacts())
+    Contacts(5: 3 disk, 2 floor)
+    """
+    if not isinstance(contacts, Contacts):
+        raise ValueError(f"{name} must be a granpack.contacts.Contacts of this packing (from "
+                         f"packing.contacts()), got {type(contacts).__name__}: {contacts!r:.80}")
+    i, j = _field(name, contacts, "i", "iu"), _field(name, contacts, "j", "iu")
+    normal, gap = _field(name, contacts, "normal", "iuf"), _field(name, contacts, "gap", "iuf")
+    if normal.size == 0:
+        normal = normal.reshape(0, 2)
+    m = i.shape[0] if i.ndim == 1 else -1
+    if not (i.ndim == 1 and j.shape == (m,) and normal.shape == (m, 2) and gap.shape == (m,)):
+        raise ValueError(f"{name}: i, j, normal and gap must have shapes (M,), (M,), (M, 2) and "
+                         f"(M,), got {i.shape}, {j.shape}, {normal.shape} and {gap.shape}")
+    n, walls = packing.n, packing.walls
+    periodic = bool(getattr(packing, "periodic", False))
+    i, j = i.astype(np.int64), j.astype(np.int64)
+    normal, gap = np.ascontiguousarray(normal, np.float64), np.ascontiguousarray(gap, np.float64)
+
+    k = _validate.first_bad(~((i >= 0) & (i < n)))
+    if k is not None:
+        raise ValueError(f"{name}[{k}]: i = {int(i[k])} is not a disk of this packing of {n} "
+                         f"disks (0..{n - 1})")
+    disk = (j >= 0) & (j < n) & (j != i)
+    ok = disk | (j == _core.FLOOR)
+    if walls:  # wall contacts exist only in a box with walls
+        ok |= (j == _core.LEFT_WALL) | (j == _core.RIGHT_WALL)
+    k = _validate.first_bad(~ok)
+    if k is not None:
+        allowed = f"another disk of 0..{n - 1}, -1 floor" + (", -2 left wall, -3 right wall"
+                                                             if walls else " (walls are off)")
+        raise ValueError(f"{name}[{k}]: j = {int(j[k])} for disk i = {int(i[k])} is not a "
+                         f"contact partner in this packing (allowed: {allowed})")
+    length = np.hypot(normal[:, 0], normal[:, 1])
+    k = _validate.first_bad(~(np.abs(length - 1.0) <= 1e-6))  # also catches NaN
+    if k is not None:
+        raise ValueError(f"{name}[{k}]: normal = {normal[k].tolist()!r} of disk {int(i[k])} is "
+                         "not a finite unit vector")
+    k = _validate.first_bad(~np.isfinite(gap))
+    if k is not None:
+        raise ValueError(f"{name}[{k}]: gap = {float(gap[k])!r} of disk {int(i[k])} is not finite")
+
+    # Recompute each gap and normal as find does: a pair from any other packing (or from this one
+    # before its disks moved) disagrees by far more than the rounding allowed here, the
+    # touching rule's CONTACT_ULPS units of the scene scale.
+    c, r = packing.centers, packing.radii
+    scale = 3.0 * packing.width if periodic else packing.width if walls else 0.0
+    if n:
+        scale = max(scale, float((np.abs(c) + r[:, None]).max()))
+    tol = _core.CONTACT_ULPS * 2.0**-52 * scale
+    jd = np.where(disk, j, i)
+    dx, dy = c[jd, 0] - c[i, 0], c[jd, 1] - c[i, 1]
+    if periodic:  # the nearest image (radii are below a quarter of the period)
+        dx = dx - packing.width * np.round(dx / packing.width)
+    d = np.hypot(dx, dy)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        want_n = np.column_stack([dx / d, dy / d])
+    want_g = d - r[i] - r[jd]
+    for code, (bx, by) in _BOUNDARY_NORMAL.items():
+        at = j == code
+        want_n[at] = (bx, by)
+    x, y, ri = c[i, 0], c[i, 1], r[i]
+    want_g = np.where(j == _core.FLOOR, y - ri, want_g)
+    want_g = np.where(j == _core.LEFT_WALL, x - ri, want_g)
+    want_g = np.where(j == _core.RIGHT_WALL, packing.width - x - ri, want_g)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        n_tol = 1e-6 + np.where(disk, tol / d, 0.0)
+    bad = ~(np.abs(gap - want_g) <= tol) | ~(np.abs(normal - want_n).max(axis=1) <= n_tol)
+    k = _validate.first_bad(bad)
+    if k is not None:
+        jk = int(j[k])
+        what = f"disk {jk}" if jk >= 0 else _PARTNER[jk]
+        raise ValueError(f"{name}[{k}] (disk {int(i[k])} with {what}) records gap "
+                         f"{float(gap[k])!r} and normal {normal[k].tolist()!r}, but this packing's "
+                         f"centres and radii give gap {float(want_g[k])!r} and normal "
+                         f"{want_n[k].tolist()!r}: contacts of another packing?")
+    return Contacts(np.ascontiguousarray(i), np.ascontiguousarray(j), normal, gap)

@@ -60,21 +60,41 @@ def box(p: Packing, headroom: float = 0.0) -> tuple:
     Parameters
     ----------
     p : Packing
+    headroom : float, default 0
+        Room above the packed height.
 
     Returns
     -------
     (xlo, xhi, ylo, yhi) : tuple of float
         The walls, or the drop range widened to hold every disk; the floor to the packed height.
+
+    Raises
+    ------
+    ValueError
+        A drop window that is not a finite pair, or a box that overflows a double (the writers
+        would write nan or inf bounds, which LAMMPS and OVITO do not read as a box).
     """
     if p.walls or p.periodic:  # periodic: the period exactly, for boundary p f p
         xlo, xhi = 0.0, p.width
     else:
-        dw = p.params.get("drop_window") or (0.0, p.width)
-        xlo, xhi = float(dw[0]), float(dw[1])
+        dw = p.params.get("drop_window")
+        try:
+            xlo, xhi = (0.0, p.width) if dw is None else (float(v) for v in dw)
+        except (TypeError, ValueError):
+            raise ValueError(f"box: the packing's drop_window must be a pair (lo, hi), got "
+                             f"{dw!r}") from None
+        if not (math.isfinite(xlo) and math.isfinite(xhi)):
+            raise ValueError(f"box: the packing's drop_window must be finite, got {dw!r}")
         if p.n:
             xlo = min(xlo, float((p.centers[:, 0] - p.radii).min()))
             xhi = max(xhi, float((p.centers[:, 0] + p.radii).max()))
-    return xlo, xhi, 0.0, max(p.height + headroom, 1e-12 * (xhi - xlo))
+    yhi = max(p.height + headroom, 1e-12 * (xhi - xlo))
+    # the extents too: XYZ writes xhi - xlo, which overflows where the bounds do not
+    if not all(math.isfinite(v) for v in (xlo, xhi, yhi, xhi - xlo)):
+        raise ValueError(f"box: x in [{xlo!r}, {xhi!r}], y in [0, {yhi!r}] (packed height "
+                         f"{p.height!r} + headroom {headroom!r}) is not finite in doubles: "
+                         "rescale the lengths")
+    return xlo, xhi, 0.0, yhi
 
 
 def atom_types(p: Packing, types="auto"):
@@ -168,7 +188,7 @@ def lammps(p: Packing, path, *, types="auto", mass="disk", headroom=None) -> Pat
     Raises
     ------
     ValueError
-        An empty packing, overlapping disks, or bad options.
+        An empty packing, overlapping disks, bad options, or a box that is not finite (``box``).
 
     Examples
     --------
@@ -184,12 +204,14 @@ def lammps(p: Packing, path, *, types="auto", mass="disk", headroom=None) -> Pat
     >>> tmp.cleanup()
     """
     p = _check_packing(p)
+    if p.n == 0:  # as documented: a box of no atoms is nothing LAMMPS can run
+        raise ValueError("packing has no disks: there is nothing to write to LAMMPS")
     t, labels = atom_types(p, types)
     if mass == "disk":
         with np.errstate(over="ignore"):
             rho = 0.75 * p.gs / p.radii
-        k = int(np.argmax(~np.isfinite(rho))) if p.n else 0
-        if p.n and not np.isfinite(rho[k]):
+        k = int(np.argmax(~np.isfinite(rho)))
+        if not np.isfinite(rho[k]):
             raise ValueError(f"mass='disk': the density 3 Gs / (4 r) of disk {k} (r = "
                              f"{float(p.radii[k])!r}, Gs = {p.gs!r}) overflows a double; "
                              "rescale the lengths or use mass='sphere'")
@@ -200,7 +222,7 @@ def lammps(p: Packing, path, *, types="auto", mass="disk", headroom=None) -> Pat
         raise ValueError(f"mass must be 'disk' or 'sphere', got {mass!r}")
     headroom = p.height if headroom is None else _validate.real("headroom", headroom, lo=0)
     xlo, xhi, ylo, yhi = box(p, headroom)
-    half = float(p.radii.max()) if p.n else 0.5
+    half = float(p.radii.max())
     path = Path(path)
     with atomic_path(path) as tmp, open(tmp, "w") as fh:
         fh.write(f"# {_header(p)}\n\n{p.n} atoms\n{len(labels)} atom types\n\n"
@@ -268,12 +290,15 @@ def lammps_input(p: Packing, path, *, G, nu, restitution=0.5, data=None, dump=No
     Returns
     -------
     pathlib.Path
-        The script (the data file is written first; each complete or not at all).
+        The script (the data file is written first; the pair complete or not at all: a failure
+        leaves neither).
 
     Raises
     ------
     ValueError
-        Bad options, or a packing ``lammps`` refuses.
+        Bad options; ``path``, ``data`` or ``dump`` a directory, or two of them the same file;
+        a number of the script that is not a finite double (E = 2 G (1 + nu) overflowing for a
+        huge G, say); or a packing ``lammps`` refuses.
 
     Examples
     --------
@@ -304,9 +329,14 @@ def lammps_input(p: Packing, path, *, G, nu, restitution=0.5, data=None, dump=No
     path = Path(path)
     data = path.with_suffix(".data") if data is None else Path(data)
     dump = path.with_suffix(".dump") if dump is None else Path(dump)
-    for name, f in (("data", data), ("dump", dump)):
-        if f.resolve() == path.resolve():
-            raise ValueError(f"{name} must differ from the script's path, got {str(f)!r}")
+    # every output path checked before anything is written: a refusal leaves no file behind
+    outs = (("path", path), ("data", data), ("dump", dump))
+    for k, (name, f) in enumerate(outs):
+        if f.is_dir():
+            raise ValueError(f"{name} {str(f)!r} is a directory, not a file name")
+        for other, g in outs[:k]:  # the dump written over the data it was read from, say
+            if f.resolve() == g.resolve():
+                raise ValueError(f"{name} must differ from {other}, got {str(f)!r} for both")
     if p.cohesion > 0:
         warnings.warn(f"lammps_input: cohesion {p.cohesion!r} is not modelled (Hertz-Mindlin "
                       "with Coulomb friction has no cohesive tangential limit): written without "
@@ -317,11 +347,26 @@ def lammps_input(p: Packing, path, *, G, nu, restitution=0.5, data=None, dump=No
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"the time step {dt!r} from G = {G!r}, Gs = {p.gs!r} and r_min = "
                          f"{r_min!r} is not a positive double: rescale the units")
-    model = (f"hertz/material {2 * G * (1 + nu)!r} {restitution!r} {nu!r} tangential mindlin "
-             f"NULL 1.0 {math.tan(p.theta)!r} damping tsuji")
+    E = 2 * G * (1 + nu)  # finite G can still overflow here (G = 1e308)
+    if not math.isfinite(E):
+        raise ValueError(f"G = {G!r} with nu = {nu!r} gives Young's modulus E = 2 G (1 + nu) = "
+                         f"{E!r}, which overflows a double: rescale the units")
+    mu = math.tan(p.theta)
+    model = (f"hertz/material {E!r} {restitution!r} {nu!r} tangential mindlin "
+             f"NULL 1.0 {mu!r} damping tsuji")
     speed = rest_speed * math.sqrt(r_min)
-    m = p.gs * math.pi * p.radii**2 if mass == "disk" else p.gs * 4 / 3 * math.pi * p.radii**3
-    gamma = viscous * float(m.mean()) / math.sqrt(float(p.radii.mean()))
+    with np.errstate(over="ignore"):
+        m = p.gs * math.pi * p.radii**2 if mass == "disk" else p.gs * 4 / 3 * math.pi * p.radii**3
+        gamma = viscous * float(m.mean()) / math.sqrt(float(p.radii.mean()))
+    # every number of the script finite: LAMMPS would stop on an inf or nan, or run with it
+    written = {f"the friction tan(theta) (theta = {p.theta!r})": mu,
+               f"the neighbour skin r_max / 2 (r_max = {r_max!r})": 0.5 * r_max,
+               f"the rest speed (rest_speed = {rest_speed!r})": speed}
+    if viscous > 0:  # else no fix viscous is written
+        written[f"the damping rate gamma (viscous = {viscous!r}, Gs = {p.gs!r})"] = gamma
+    for what, v in written.items():
+        if not math.isfinite(v):
+            raise ValueError(f"{what} is {v!r}, not a finite double: rescale the units")
 
     def rel(f: Path) -> str:  # relative to the script's directory where it lies below it
         try:
@@ -367,9 +412,19 @@ def lammps_input(p: Packing, path, *, G, nu, restitution=0.5, data=None, dump=No
         f"write_dump all custom {rel(dump)} id x y radius modify sort id format float %.17g\n"
         f'if "${{vmax}} < {speed!r}" then "print \'granpack: at rest after $(step) steps\'" '
         f'else "print \'granpack: NOT at rest after $(step) steps (largest speed ${{vmax}})\'"\n')
-    lammps(p, data, types=types, mass=mass, headroom=headroom)
-    with atomic_path(path) as tmp, open(tmp, "w") as fh:
-        fh.write(script)
+    # the pair complete or not at all: the script waits in its temporary until the data file
+    # is written, and a script that then fails to land takes the data file with it
+    wrote_data = False
+    try:
+        with atomic_path(path) as tmp:
+            with open(tmp, "w") as fh:
+                fh.write(script)
+            lammps(p, data, types=types, mass=mass, headroom=headroom)
+            wrote_data = True
+    except BaseException:
+        if wrote_data:
+            data.unlink(missing_ok=True)
+        raise
     return path
 
 
@@ -411,7 +466,13 @@ def text(p: Packing, path) -> Path:
     Returns
     -------
     pathlib.Path
-        The file written (complete or not at all).
+        The file written (complete or not at all); an empty packing gives the comment lines
+        alone, which ``read_text`` reads back as no disks.
+
+    Raises
+    ------
+    ValueError
+        Overlapping disks.
 
     Examples
     --------
@@ -468,7 +529,12 @@ def xyz(p: Packing, path, *, types="auto") -> Path:
     Returns
     -------
     pathlib.Path
-        The file written (complete or not at all).
+        The file written (complete or not at all); an empty packing gives a frame of no atoms.
+
+    Raises
+    ------
+    ValueError
+        Overlapping disks, bad types, or a box that is not finite (``box``).
     """
     p = _check_packing(p)
     t, _ = atom_types(p, types)
@@ -506,8 +572,9 @@ def read_xyz(path) -> dict:
 
 
 # -- VTK (ParaView) ------------------------------------------------------------------------------
-def _contact_arrays(forces, pairs):
-    """(i, j, {name: per-contact array}) from a FrameResult-like object or a mapping."""
+def _contact_arrays(forces, pairs, n: int):
+    """(who, i, j, {name: per-contact array}) from a FrameResult-like object or a mapping of
+    a packing of n disks; who names the argument that gave the pairs."""
     import dataclasses
     from collections.abc import Mapping
 
@@ -521,27 +588,91 @@ def _contact_arrays(forces, pairs):
         raise ValueError(f"forces must be a mapping of per-contact arrays or an object with "
                          f"array attributes (a StabilityResult), got {type(forces).__name__}")
     if pairs is not None:
-        i, j = (np.asarray(a) for a in (pairs if not hasattr(pairs, "i") else (pairs.i, pairs.j)))
+        who = "pairs"
+        try:
+            i, j = (pairs if not hasattr(pairs, "i") else (pairs.i, pairs.j))
+        except (TypeError, ValueError, AttributeError):
+            raise ValueError(f"pairs must be (i, j), got {type(pairs).__name__}") from None
     elif "i" in items and "j" in items:
-        i, j = np.asarray(items["i"]), np.asarray(items["j"])
+        who = "forces"
+        i, j = items["i"], items["j"]
     else:
         raise ValueError("forces: give the contact pairs, as arrays 'i' and 'j' in it or as pairs=(i, j)")
-    i, j = i.astype(np.int64).ravel(), j.astype(np.int64).ravel()
+    i, j = _ids(who, "i", i, 0, n - 1), _ids(who, "j", j, -3, n - 1)
     if i.shape != j.shape:
-        raise ValueError(f"contact pairs i and j differ in length: {i.size} and {j.size}")
+        raise ValueError(f"{who}: contact pairs i and j differ in length: {i.size} and {j.size}")
     data = {}
     for name, v in items.items():
         if name in ("i", "j") or isinstance(v, (str, bytes)):
             continue
         a = np.asarray(v) if isinstance(v, (np.ndarray, list, tuple)) else None
         if a is not None and a.ndim in (1, 2) and a.shape[0] == i.size and a.dtype.kind in "fiub":
+            # meshio writes the name into an XML attribute unescaped: only names safe there
+            if not isinstance(name, str) or not _ARRAY_NAME.match(name) or name in _LINE_NAMES:
+                raise ValueError(f"forces: the array name {name!r} must be letters, digits and "
+                                 f"_ . + - only, and not {' or '.join(map(repr, _LINE_NAMES))} "
+                                 "(line data vtk writes itself)")
             data[name] = a.astype(np.float64)
         elif isinstance(forces, Mapping) and a is not None:  # an array the user named: must fit
             raise ValueError(f"forces[{name!r}] must be a numeric array with one row per contact "
                              f"pair ({i.size}), got shape {a.shape}, dtype {a.dtype}")
         # (scalars and strings, and an object's other attributes, e.g. a StabilityResult's
         # per-disk slack, are not per-contact data: left out)
-    return i, j, data
+    return who, i, j, data
+
+
+_ARRAY_NAME = re.compile(r"[A-Za-z0-9_.+-]+\Z")  # nothing XML would need escaped
+_LINE_NAMES = ("contact_j",)  # line data vtk writes itself
+
+
+def _ids(who: str, name: str, value, lo: int, hi: int) -> np.ndarray:
+    """Contact ids as int64 in [lo, hi], refusing what a cast would change (fractions, NaN,
+    text) and checking the range before the cast, so that nothing wraps."""
+    try:
+        a = np.asarray(value).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"{who}: contact ids {name} must be integers, got {value!r}") from None
+    if not a.size:
+        return a.astype(np.int64)
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"{who}: contact ids {name} must be integers, got {name}[0] = "
+                         f"{a[0].tolist()!r} (dtype {a.dtype})")
+    if a.dtype.kind == "f":
+        k = _validate.first_bad(~np.isfinite(a) | (a != np.round(a)))
+        if k is not None:
+            raise ValueError(f"{who}: contact ids {name} must be integers, got {name}[{k}] = "
+                             f"{a[k].tolist()!r}")
+    k = _validate.first_bad((a < lo) | (a > hi))
+    if k is not None:
+        raise ValueError(f"{who}: {name}[{k}] = {a[k].tolist()!r} is outside [{lo}, {hi}]"
+                         + (" (a disk, or -1 floor, -2 left wall, -3 right wall)" if lo < 0 else
+                            " (a disk of this packing)"))
+    return a.astype(np.int64)
+
+
+def _check_touching(p: Packing, who: str, noun: str, i, j, image) -> None:
+    """Every pair a contact of ``p``: disks that touch (across the seam at ``image``), a disk
+    on the floor, a disk at a wall of a walled box. A result of another packing of as many
+    disks passes the id checks but fails this."""
+    if not i.size:
+        return
+    jj = np.maximum(j, 0)
+    x, y, r = p.centers[i, 0], p.centers[i, 1], p.radii[i]
+    gap = np.select([j >= 0, j == -1, j == -2, j == -3],
+                    [np.hypot(*(p.centers[jj] + image - p.centers[i]).T) - r - p.radii[jj],
+                     y - r, x - r, p.width - x - r])
+    scale = np.where(j >= 0, r + p.radii[jj], r)
+    # the packing's own contact_tol where it allows overlaps (one read from a soft settle)
+    far = (np.abs(gap) > max(1e-6, p.contact_tol) * scale) | ((j <= -2) & (not p.walls))
+    k = _validate.first_bad(far)
+    if k is not None:
+        from .contacts import _PARTNER
+
+        other = f"disk {int(j[k])}" if j[k] >= 0 else _PARTNER[int(j[k])]
+        why = ("which this packing does not have" if j[k] <= -2 and not p.walls else
+               f"which do not touch in this packing (gap {float(gap[k]):.3g})")
+        raise ValueError(f"{who}: {noun} {k} joins disk {int(i[k])} and {other}, {why}: a "
+                         "result of another packing?")
 
 
 def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
@@ -559,9 +690,12 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     frame : FrameResult, optional
         Line data N, V, M_i, M_j, K, L_t of its members.
     forces : mapping or object with array attributes, optional
-        Any per-contact arrays, with the pairs in ``i``/``j`` or in ``pairs``.
+        Any per-contact arrays, with the pairs in ``i``/``j`` or in ``pairs``. The array names
+        become XML attributes, which meshio does not escape: names other than letters, digits
+        and ``_ . + -`` are refused rather than escaped (a ValueError naming the key).
     pairs : (i, j), optional
-        The contact pairs of ``forces``.
+        The contact pairs of ``forces``: integer ids (i a disk; j a disk, or -1 floor, -2 left
+        wall, -3 right wall), each pair a contact of this packing (as for ``frame``).
 
     Returns
     -------
@@ -571,7 +705,9 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     Raises
     ------
     ValueError
-        An empty packing, both ``frame`` and ``forces``, or arrays that do not match.
+        An empty packing, both ``frame`` and ``forces``, arrays that do not match, an unsafe
+        array name, or pairs that are not contacts of this packing (ids not integers or out of
+        range, or disks that do not touch here: a result of another packing).
     ImportError
         Without meshio (``pip install 'granpack[export]'``).
 
@@ -603,17 +739,15 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
         if u.shape[0] != p.n:
             raise ValueError(f"frame must be a FrameResult of this packing ({p.n} disks), got one "
                              f"of {u.shape[0]} disks")
-        i, j = frame.i, frame.j
+        who = "frame"
+        i, j = _ids(who, "i", frame.i, 0, p.n - 1), _ids(who, "j", frame.j, -3, p.n - 1)
         data = {k: np.asarray(getattr(frame, k), np.float64) for k in ("N", "V", "M_i", "M_j", "K", "L_t")}
     elif forces is not None:
-        i, j, data = _contact_arrays(forces, pairs)
+        who, i, j, data = _contact_arrays(forces, pairs, p.n)
     else:
         c = p.contacts()
-        i, j = c.i, c.j
+        who, i, j = None, c.i, c.j
         data = {"gap": c.gap}
-    i, j = np.asarray(i, np.int64), np.asarray(j, np.int64)
-    if i.size and (i.min() < 0 or i.max() >= p.n or j.max() >= p.n):
-        raise ValueError(f"contact pairs name disks outside 0..{p.n - 1}")
     # periodic: a line to a disk across the seam ends on an extra point at the image of that
     # disk nearest the other end (is_disk = 0, disk_id = the disk), not across the whole box
     jj = np.maximum(j, 0)
@@ -621,23 +755,13 @@ def vtk(p: Packing, path, *, frame=None, forces=None, pairs=None) -> Path:
     if p.periodic and i.size:
         dx = p.centers[jj, 0] - p.centers[i, 0]
         image[:, 0] = np.where(j >= 0, -p.width * np.round(dx / p.width), 0.0)
-    if frame is not None and i.size:  # every member must be a contact of this packing
-        d = j >= 0
-        gap = np.where(d, np.hypot(*(p.centers[jj] + image - p.centers[i]).T) - p.radii[i]
-                       - p.radii[jj], 0.0)
-        far = np.flatnonzero(np.abs(gap) > 1e-6 * (p.radii[i] + p.radii[jj]))
-        if far.size:
-            k = int(far[0])
-            raise ValueError(f"frame: member {k} joins disks {int(i[k])} and {int(j[k])}, which do "
-                             f"not touch in this packing (gap {float(gap[k]):.3g}): a result of "
-                             "another packing?")
+    if who is not None:  # given pairs: each must be a contact of this packing
+        _check_touching(p, who, "member" if who == "frame" else "contact", i, j, image)
     sup = np.flatnonzero(j < 0)
     normal = np.zeros((sup.size, 2))
     normal[j[sup] == -1] = (0.0, -1.0)
     normal[j[sup] == -2] = (-1.0, 0.0)
     normal[j[sup] == -3] = (1.0, 0.0)
-    if np.any(j[sup] < -3):
-        raise ValueError("contact pairs: j must be a disk or -1 (floor), -2, -3 (walls)")
     seam = np.flatnonzero((j >= 0) & (image[:, 0] != 0))
     extra = np.vstack([p.centers[i[sup]] + p.radii[i[sup], None] * normal,
                        p.centers[j[seam]] + image[seam]])

@@ -272,13 +272,17 @@ def nodal(packing, loads) -> np.ndarray:
         with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
             f = sum(load.nodal(packing) for load in loads)
     else:
+        if np.iscomplexobj(loads):  # np.array(..., float64) would drop the imaginary part
+            raise ValueError("loads must be real numbers, got a complex array")
         try:
             f = np.array(loads, dtype=np.float64)
         except (TypeError, ValueError):
             f = None
         if f is None or f.shape != (packing.n, 3):
+            # an array is named by its shape (its values printed cut off mid-row say nothing)
+            got = f"an array of shape {f.shape}" if f is not None else str(loads)[:80]
             raise ValueError("loads must be a Load, a list of Loads, None (self-weight) or an "
-                             f"(N, 3) array with N = {packing.n}, got {str(loads)[:80]}")
+                             f"(N, 3) array with N = {packing.n}, got {got}")
     if not np.all(np.isfinite(f)):
         raise ValueError("loads contain NaN or infinite values (or overflow double precision "
                          "when added up)")

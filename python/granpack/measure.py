@@ -16,6 +16,10 @@ from ._rays import first_hits
 
 WINDOW_RULE = "full width x [0, median surface height - 4 r_max]"
 MAX_RAYS = 5e7  # surface rays (a few hundred MB of work arrays)
+# Histogram bins (fabric, random_check): a counts and an edges array of this size are 16 MB.
+# A million bins resolve orientations to 3e-6 rad and already leave a chi-square of 10^6 draws
+# with expected counts of 1; more only exhaust memory (bins=10**12 would need 8 TB).
+MAX_BINS = 10**6
 
 
 # -- exact disk / rectangle areas ------------------------------------------------------------
@@ -255,6 +259,22 @@ def void_ratio(packing, window=None) -> dict:
 
 
 # -- contacts: coordination and fabric ------------------------------------------------------
+def _contacts(packing, contacts):
+    """``packing.contacts()``, or the given contacts checked to be this packing's."""
+    if contacts is None:
+        return packing.contacts()
+    from .contacts import validate_for
+
+    return validate_for(packing, contacts)
+
+
+def _bins(bins, lo: int) -> int:
+    bins = _validate.integer("bins", bins, lo=lo)
+    if bins > MAX_BINS:
+        raise ValueError(f"bins must be <= {MAX_BINS} (MAX_BINS), got {bins!r}")
+    return bins
+
+
 def rattlers(packing, contacts=None) -> np.ndarray:
     """Disks without a load path.
 
@@ -265,12 +285,17 @@ def rattlers(packing, contacts=None) -> np.ndarray:
     ----------
     packing : Packing
     contacts : Contacts, optional
-        ``packing.contacts()`` when not given.
+        ``packing.contacts()`` when not given; else contacts of this packing.
 
     Returns
     -------
     (N,) ndarray of bool
         True for a rattler.
+
+    Raises
+    ------
+    ValueError
+        ``contacts`` that are not this packing's (``granpack.contacts.validate_for``).
 
     Examples
     --------
@@ -281,7 +306,10 @@ def rattlers(packing, contacts=None) -> np.ndarray:
     >>> mask.shape == (p.n,)
     True
     """
-    c = packing.contacts() if contacts is None else contacts
+    return _rattlers(packing, _contacts(packing, contacts))
+
+
+def _rattlers(packing, c):
     return _core.rattlers(packing.n, c.i, c.j)
 
 
@@ -293,7 +321,7 @@ def coordination(packing, contacts=None) -> dict:
     ----------
     packing : Packing
     contacts : Contacts, optional
-        ``packing.contacts()`` when not given.
+        ``packing.contacts()`` when not given; else contacts of this packing.
 
     Returns
     -------
@@ -302,6 +330,11 @@ def coordination(packing, contacts=None) -> dict:
         ``z_without_rattlers`` (contacts among the disks that are not rattlers, per such
         disk); ``rattler_fraction``; ``distribution`` (a list: the number of disks with 0, 1,
         2, ... disk contacts) and ``per_disk`` ((N,) int array).
+
+    Raises
+    ------
+    ValueError
+        ``contacts`` that are not this packing's (``granpack.contacts.validate_for``).
 
     Examples
     --------
@@ -312,10 +345,13 @@ def coordination(packing, contacts=None) -> dict:
     >>> sum(z["distribution"]) == p.n
     True
     """
-    c = packing.contacts() if contacts is None else contacts
+    return _coordination(packing, _contacts(packing, contacts))
+
+
+def _coordination(packing, c) -> dict:
     disk = c.j >= 0
     z = np.bincount(c.i[disk], minlength=packing.n) + np.bincount(c.j[disk], minlength=packing.n)
-    rat = rattlers(packing, c)
+    rat = _rattlers(packing, c)
     keep = ~rat
     both = disk.copy()
     both[disk] = keep[c.i[disk]] & keep[c.j[disk]]
@@ -339,9 +375,9 @@ def fabric(packing, contacts=None, bins: int = 18) -> dict:
     ----------
     packing : Packing
     contacts : Contacts, optional
-        ``packing.contacts()`` when not given.
+        ``packing.contacts()`` when not given; else contacts of this packing.
     bins : int, default 18
-        Histogram bins over [0, pi), >= 1.
+        Histogram bins over [0, pi), in [1, MAX_BINS] (10^6).
 
     Returns
     -------
@@ -353,7 +389,7 @@ def fabric(packing, contacts=None, bins: int = 18) -> dict:
     Raises
     ------
     ValueError
-        ``bins`` not a positive integer.
+        ``bins`` not an integer in [1, MAX_BINS]; ``contacts`` that are not this packing's.
 
     Examples
     --------
@@ -364,8 +400,11 @@ def fabric(packing, contacts=None, bins: int = 18) -> dict:
     >>> len(f["histogram"]), bool(0 <= f["anisotropy"] <= 2)
     (12, True)
     """
-    bins = _validate.integer("bins", bins, lo=1)
-    c = packing.contacts() if contacts is None else contacts
+    bins = _bins(bins, lo=1)
+    return _fabric(packing, _contacts(packing, contacts), bins)
+
+
+def _fabric(packing, c, bins: int = 18) -> dict:
     n = c.normal[c.j >= 0]
     if n.shape[0] == 0:
         return {"tensor": np.full((2, 2), np.nan), "eigenvalues": (math.nan, math.nan),
@@ -422,7 +461,8 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
     packing : Packing
         A heap, usually on an open floor (``walls=False``) from a narrow drop window.
     band : (float, float), default (0.2, 0.8)
-        The fitted part of each flank, as fractions of the height.
+        The fitted part of each flank, as fractions of the height: finite, with
+        0 <= band[0] < band[1] <= 1.
 
     Returns
     -------
@@ -435,7 +475,7 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
     Raises
     ------
     ValueError
-        An empty packing.
+        An empty packing, or a bad ``band``.
 
     Examples
     --------
@@ -447,6 +487,7 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
     >>> bool(0 < rep["mean"] < 90)
     True
     """
+    band = _check_band(band)
     x, h = surface_profile(packing)
     top = h.max()
     k = int(np.argmax(h))
@@ -474,6 +515,28 @@ def angle_of_repose(packing, band=(0.2, 0.8)) -> dict:
     return out
 
 
+def _check_band(band) -> tuple:
+    # a reversed or NaN band would select no point and be reported as "not measurable"
+    # instead of as the caller's mistake
+    bad = ValueError(f"band must be two fractions of the height (lo, hi) with "
+                     f"0 <= lo < hi <= 1, got {band!r}")
+    if isinstance(band, (str, bytes, dict, set, frozenset)):  # iterable, but not a pair
+        raise bad
+    try:
+        items = list(band)
+    except TypeError:
+        raise bad from None
+    if len(items) != 2:
+        raise bad
+    try:
+        lo, hi = (_validate.real("band", v, lo=0, hi=1) for v in items)
+    except ValueError:
+        raise bad from None
+    if not lo < hi:
+        raise bad
+    return lo, hi
+
+
 # -- random numbers (the paper's Fig. 7) -------------------------------------------------------
 def random_check(draws, bins: int = 10) -> dict:
     """Histogram of uniform draws on [0, 1) and Pearson's chi-square against uniformity (the
@@ -484,7 +547,7 @@ def random_check(draws, bins: int = 10) -> dict:
     draws : array_like of float
         Uniform draws in [0, 1), e.g. ``Packing.draws`` of a packing made by ``pack``.
     bins : int, default 10
-        >= 2.
+        In [2, MAX_BINS] (10^6).
 
     Returns
     -------
@@ -510,7 +573,7 @@ def random_check(draws, bins: int = 10) -> dict:
         u = np.asarray(draws, dtype=np.float64).ravel()
     except (TypeError, ValueError):
         raise ValueError(f"draws must be an array of numbers, got {draws!r}") from None
-    bins = _validate.integer("bins", bins, lo=2)
+    bins = _bins(bins, lo=2)
     if u.size == 0:
         raise ValueError("draws is empty")
     k = _validate.first_bad(~((u >= 0) & (u < 1)))
@@ -534,7 +597,7 @@ def summary(packing, window=None, contacts=None) -> dict:
     window : (x0, x1, y0, y1), optional
         For the void ratio; default ``default_window(packing)``.
     contacts : Contacts, optional
-        ``packing.contacts()`` when not given.
+        ``packing.contacts()`` when not given; else contacts of this packing.
 
     Returns
     -------
@@ -546,7 +609,8 @@ def summary(packing, window=None, contacts=None) -> dict:
     Raises
     ------
     ValueError
-        A bad window, or a packing too thin for the default one (no fallback to NaN).
+        A bad window, or a packing too thin for the default one (no fallback to NaN);
+        ``contacts`` that are not this packing's.
 
     Examples
     --------
@@ -557,13 +621,13 @@ def summary(packing, window=None, contacts=None) -> dict:
     >>> s["n"], "e" in s and "z" in s
     (500, True)
     """
-    c = packing.contacts() if contacts is None else contacts
+    c = _contacts(packing, contacts)  # checked once for both measurements
     out = {"n": packing.n, "height": packing.height}
     # no fallback to NaN: a bad window, or a packing too thin for the default one, is an error
     v = void_ratio(packing, window)
     out.update(e=v["e"], porosity=v["porosity"], window=list(v["window"]))
-    z = coordination(packing, c)
-    f = fabric(packing, c)
+    z = _coordination(packing, c)
+    f = _fabric(packing, c)
     out.update(z=z["z"], z_without_rattlers=z["z_without_rattlers"],
                rattler_fraction=z["rattler_fraction"], anisotropy=f["anisotropy"],
                fabric_direction=f["direction"])

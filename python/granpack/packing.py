@@ -630,7 +630,32 @@ def _check_params(params) -> dict:
                             params["walls"], params.get("periodic", False))
     except ValueError as e:
         raise ValueError(f"Packing: params: {e}") from None
-    return dict(params, **scene)
+    out = dict(params, **scene)
+    # Read later by contacts, stability and the exporters, far from where a file or a caller
+    # set them: checked here so that the error names them, not rel_tol or a float() call.
+    if "contact_tol" in params:  # the range contacts.find and the stages accept
+        out["contact_tol"] = _validate.real("Packing: params['contact_tol']", params["contact_tol"],
+                                            lo=0, hi=1)
+    if params.get("drop_window") is not None:  # None: the whole box (pack's default)
+        out["drop_window"] = _check_drop_window(params["drop_window"])
+    return out
+
+
+def _check_drop_window(dw) -> list:
+    """A stored drop window: two finite numbers lo <= hi, as ``draw`` accepts them."""
+    bad = ValueError(f"Packing: params['drop_window'] must be [lo, hi], two finite numbers "
+                     f"with lo <= hi, got {dw!r}")
+    if isinstance(dw, np.ndarray):
+        dw = dw.tolist()  # a 0-d array has no len()
+    if not isinstance(dw, (list, tuple)) or len(dw) != 2:
+        raise bad
+    try:
+        lo, hi = (_validate.real("drop_window", v) for v in dw)
+    except ValueError:
+        raise bad from None
+    if not lo <= hi:
+        raise bad
+    return [lo, hi]
 
 
 def _jsonable(obj):

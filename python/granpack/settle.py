@@ -304,11 +304,13 @@ def settle(packing: Packing, *, rotation: str = "free", max_rounds: int = 100,
     ------
     StabilityError
         The packing is not stable within ``time_limit`` seconds; the error's ``packing`` and
-        ``record`` are what settling had reached (as last checked).
+        ``record`` are what settling had reached (as last checked; ``record`` is None when
+        not even the first check finished).
     ValueError
         Bad parameters (checked before any work); disks that overlap by more than the
         engine's 1e-9 of the radii (a packing read with a larger ``contact_tol``; one that
-        overlaps less settles with the engine's tolerance).
+        overlaps less settles with the engine's tolerance); theta so near pi/2 that
+        ``stability.check`` refuses it (tan theta above 1e6).
     KeyboardInterrupt
         Ctrl-C interrupts.
 

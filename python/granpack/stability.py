@@ -58,7 +58,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _validate
-from .contacts import refuse_overlaps, tolerance
+from .contacts import refuse_overlaps, tolerance, validate_for
 from .packing import Packing
 
 ROTATIONS = ("locked", "free")
@@ -178,6 +178,12 @@ def _weights_and_loads(packing, loads):
 
 
 _LOAD_RANGE = (1e-150, 1e150)  # largest load (moment / r) check accepts: squares stay normal
+# The widest friction cone check accepts (tan theta): beyond it the cone edges' coefficients
+# span more than double precision can certify to 1e-9 of a load. Measured on a 3-disk pile and
+# pack(60, "S"): verdicts certified up to tan theta = 1e6; from 1e7-1e8 the LP's stable
+# verdicts failed the certificate, and at 1e12 HiGHS's interior point stalled until the time
+# limit (3600 s by default).
+_TAN_MAX = 1e6
 
 
 def _load_scale(f, radii, dof, what="loads"):
@@ -919,7 +925,9 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
         False starts the simplex (method="simplex") from HiGHS's own basis instead of one built
         from the recorded supports (measured: it helps with rotation "free", not "locked").
     contacts : granpack.contacts.Contacts, optional
-        ``packing.contacts()`` when not given.
+        ``packing.contacts()`` when not given; given ones must be this packing's own
+        (``granpack.contacts.validate_for``: ids, finite unit normals, gaps and normals
+        recomputed from the centres), else a ValueError.
     warm : StabilityResult, optional
         Of an earlier check of a packing of the same disks (same rotation; e.g. the previous
         round of settling): the slack LP is solved by HiGHS's primal simplex from that result's
@@ -967,7 +975,8 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     StabilityError
         HiGHS cannot decide the LP.
     ValueError
-        Bad input, or disks that overlap by more than ``contact_tol``.
+        Bad input, or disks that overlap by more than ``contact_tol``, or theta so near pi/2
+        that tan theta exceeds 1e6 (those cones cannot be certified in double precision).
 
     Examples
     --------
@@ -989,7 +998,10 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     if not isinstance(packing, Packing):
         raise ValueError(f"packing must be a Packing (Packing.load reads a file), got "
                          f"{type(packing).__name__}")
-    if method not in METHODS:
+    for name, flag in (("feasibility_first", feasibility_first), ("warm_start", warm_start)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise ValueError(f"{name} must be True or False, got {flag!r}")
+    if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     asked = method
     method, fast = ("auto", False) if method == "lp" else (method, method == "auto")
@@ -1003,12 +1015,18 @@ def check(packing, *, rotation: str = "locked", loads=None, time_limit: float = 
     if warm is not None and (warm.rotation != rotation or warm.slack.size != packing.n):
         raise ValueError(f"warm: a result of rotation {warm.rotation!r} on {warm.slack.size} "
                          f"disks cannot start a check of rotation {rotation!r} on {packing.n}")
+    if np.tan(packing.theta) > _TAN_MAX:
+        raise ValueError(f"packing.theta = {packing.theta!r} is within "
+                         f"{np.pi / 2 - packing.theta:.3g} of pi/2 (tan theta = "
+                         f"{np.tan(packing.theta):.3g}): check needs tan theta <= {_TAN_MAX:g} "
+                         "(wider friction cones cannot be certified in double precision)")
     tol = tolerance(packing, contact_tol)
     if tol != packing.contact_tol:  # the certificate reads it off the packing
         packing = Packing._from_engine(packing.centers, packing.radii, packing.stop_code,
                                        packing.supports, dict(packing.params, contact_tol=tol))
     f = _weights_and_loads(packing, loads)
-    c = packing.contacts() if contacts is None else contacts
+    # given contacts must be this packing's own (another's, or a NaN normal, gave silent answers)
+    c = packing.contacts() if contacts is None else validate_for(packing, contacts)
     refuse_overlaps(packing, c, tol, "check: packing")
     A, lower, upper, cols = assemble(packing, c, rotation)
     n, m, dof = packing.n, len(c), A.shape[0] // packing.n
