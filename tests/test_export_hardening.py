@@ -151,3 +151,11 @@ def test_lammps_input_refuses_a_script_number_that_overflows(p, tmp_path):
     assert not list(tmp_path.iterdir())
     text = export.lammps_input(p, tmp_path / "r.in", G=1e306, nu=0.5).read_text()
     assert "hertz/material 3e+306 " in text and "inf" not in text and "nan" not in text
+
+
+def test_write_refuses_a_format_or_option_it_does_not_know():
+    p = granpack.pack(20, "S", theta=0.4, seed=1)
+    with pytest.raises(ValueError, match=r"to must be one of .* got \[\]"):  # was unhashable
+        export.write(p, "x.txt", [])
+    with pytest.raises(ValueError, match=r"write\(to='yade'\): .*types"):  # was a TypeError
+        export.write(p, "x.txt", "yade", types=3)

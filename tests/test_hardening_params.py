@@ -199,3 +199,10 @@ def test_every_packing_the_package_makes_still_loads(tmp_path):
             assert back == p and back.contact_tol == p.contact_tol
             assert back.params.get("drop_window") == p.params.get("drop_window")
         assert p.first(p.n // 2).n == p.n // 2
+
+
+def test_pack_settle_must_be_a_rotation_name():
+    # np.array("free") compared equal to "free" and passed, then failed naming rotation
+    for bad in (np.array("free"), "rolling", 1, True):
+        with pytest.raises(ValueError, match=r"settle must be None, 'locked' or 'free', got"):
+            granpack.pack(20, "S", theta=0.4, seed=1, settle=bad)

@@ -814,11 +814,18 @@ def write(p: Packing, path, to: str, **options) -> Path:
     Raises
     ------
     ValueError
-        An unknown format.
+        An unknown format, or an option its writer does not take.
     """
+    import inspect
+
     writers = {"lammps": lammps, "vtk": vtk, "xyz": xyz, "yade": text}
-    if to not in writers:
+    if not isinstance(to, str) or to not in writers:
         raise ValueError(f"to must be one of {', '.join(writers)}, got {to!r}")
+    try:  # an option the writer does not take is bad input, not a TypeError from the call
+        inspect.signature(writers[to]).bind(p, path, **options)
+    except TypeError as e:
+        raise ValueError(f"write(to={to!r}): {e} (its options: "
+                         f"{', '.join(list(inspect.signature(writers[to]).parameters)[2:])})") from None
     return writers[to](p, path, **options)
 
 

@@ -965,7 +965,7 @@ def pack(n, gradation, *, r_max=None, width=1.0, theta=0.0, cohesion=0.0, gs=1.0
     >>> p.n, p == granpack.pack(1000, "G", r_max=0.02, theta=0.4, seed=1)
     (1000, True)
     """
-    if settle not in (None, "locked", "free"):
+    if settle is not None and (not isinstance(settle, str) or settle not in ("locked", "free")):
         raise ValueError(f"settle must be None, 'locked' or 'free', got {settle!r}")
     seed = check_seed(seed)
     # a Generator: record its state before the draws, so the packing can be made again
